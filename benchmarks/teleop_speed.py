@@ -1,0 +1,68 @@
+"""Teleoperation speed: sim seconds per wall second, one episode per task, both cameras at
+224x224 rendered at 30 Hz, against a bare loop measured in the same run (``mj_step`` of the
+follower and leader models plus the same rendering, nothing else).
+
+Run: ``uv run python benchmarks/teleop_speed.py [--tasks ...] [--seed S]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import mujoco
+
+import teleop  # noqa: F401  (headless GL)
+from teleop.cameras import CameraRig
+from teleop.config import TeleopConfig
+from teleop.session import Episode
+from teleop.tasks.registry import TASKS
+
+
+def full_loop(task: str, seed: int, config: TeleopConfig) -> tuple[float, float, int]:
+    """(sim seconds, wall seconds, physics steps) of one teleoperated episode with cameras."""
+    with Episode(task, seed, config) as episode:
+        start = time.perf_counter()
+        result = episode.run()
+        wall = time.perf_counter() - start
+        follower_model = episode.model
+    return result.duration, wall, int(round(result.duration / follower_model.opt.timestep))
+
+
+def bare_loop(task: str, seed: int, config: TeleopConfig, steps: int) -> float:
+    """Wall seconds of ``steps`` mj_steps of both models plus the same rendering."""
+    episode = Episode(task, seed, config, render=False)
+    follower = mujoco.MjData(episode.model)
+    leader_model = episode.source.leader.model
+    leader = mujoco.MjData(leader_model)
+    cameras = CameraRig(episode.model, config.camera)
+    per_frame = 1.0 / (config.sample_rate * config.timestep)
+    next_frame = 0.0
+    start = time.perf_counter()
+    for step in range(steps):
+        mujoco.mj_step(episode.model, follower)
+        mujoco.mj_step(leader_model, leader)
+        if step >= next_frame:
+            cameras.render(follower)
+            next_frame += per_frame
+    wall = time.perf_counter() - start
+    cameras.close()
+    episode.close()
+    return wall
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--tasks", nargs="*", default=TASKS.names())
+    parser.add_argument("--seed", type=int, default=0)
+    args = parser.parse_args()
+    config = TeleopConfig()
+    print(f"{'task':<20} {'sim s':>6} {'full x RT':>10} {'bare x RT':>10} {'full/bare':>10}")
+    for task in args.tasks:
+        sim, wall, steps = full_loop(task, args.seed, config)
+        bare = bare_loop(task, args.seed, config, steps)
+        print(f"{task:<20} {sim:6.1f} {sim / wall:10.2f} {sim / bare:10.2f} {wall / bare:10.2f}")
+
+
+if __name__ == "__main__":
+    main()

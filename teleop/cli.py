@@ -1,0 +1,86 @@
+"""Command-line subcommands of the teleop package: ``vtb tasks`` and ``vtb teleop``."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+
+from teleop.config import CameraConfig, TeleopConfig
+from teleop.errors import ConfigError
+from teleop.sample import EpisodeResult
+from teleop.session import Episode
+from teleop.tasks.registry import DEFAULT_TASK, TASKS
+
+
+def parse_size(text: str) -> tuple[int, int]:
+    """``WxH`` in pixels."""
+    try:
+        w, h = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise ConfigError(f"camera size must look like 224x224, got {text!r}") from None
+    return w, h
+
+
+def describe(result: EpisodeResult) -> str:
+    """One line per episode: outcome, duration and peak force."""
+    reflex = (
+        f" reflex at {result.reflex.time:.2f} s ({result.reflex.reason})" if result.reflex else ""
+    )
+    return (
+        f"{result.task} seed {result.seed}: strict={'yes' if result.success_strict else 'no'} "
+        f"loose={'yes' if result.success_loose else 'no'} duration={result.duration:.2f} s "
+        f"peak_force={result.peak_force:.1f} N{reflex}"
+    )
+
+
+def _cmd_tasks(args: argparse.Namespace) -> int:
+    for name in TASKS.names():
+        print(f"{name}: {TASKS.create(name).instruction}")
+    return 0
+
+
+def _cmd_teleop(args: argparse.Namespace) -> int:
+    TASKS.create(args.task)  # unknown names fail before any work
+    if args.episodes < 1:
+        raise ConfigError(f"--episodes must be at least 1, got {args.episodes}")
+    width, height = parse_size(args.camera_size)
+    config = TeleopConfig(camera=CameraConfig(width=width, height=height))
+    strict = loose = 0
+    start = time.perf_counter()
+    sim = 0.0
+    for i in range(args.episodes):
+        with Episode(args.task, args.seed + i, config, render=args.render) as episode:
+            result = episode.run()
+        sim += result.duration
+        strict += result.success_strict
+        loose += result.success_loose
+        print(describe(result), flush=True)
+    wall = time.perf_counter() - start
+    n = args.episodes
+    print(
+        f"{args.task}: strict {strict}/{n} ({100 * strict / n:.0f}%), loose {loose}/{n} "
+        f"({100 * loose / n:.0f}%), {sim:.1f} s simulated in {wall:.1f} s"
+    )
+    return 0
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add this package's subcommands to the ``vtb`` parser."""
+    p = sub.add_parser("tasks", help="list the registered tasks")
+    p.set_defaults(func=_cmd_tasks)
+    p = sub.add_parser(
+        "teleop",
+        help="run scripted bilateral teleoperation episodes headless and report success",
+        description="Episode i uses seed S + i. Nothing is written; use 'vtb record' to record.",
+    )
+    p.add_argument("--task", default=DEFAULT_TASK, help=f"one of: {', '.join(TASKS.names())}")
+    p.add_argument("--episodes", type=int, default=1, help="number of episodes (default 1)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the first episode (default 0)")
+    p.add_argument("--camera-size", default="224x224", help="WxH of both cameras")
+    p.add_argument("--render", action="store_true", help="also render the cameras (slower)")
+    p.set_defaults(func=_cmd_teleop)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit("use the 'vtb' command")

@@ -1,0 +1,108 @@
+"""What a task is: a seeded variation, a scene builder, a progress monitor and an operator plan."""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass, field
+from typing import ClassVar
+
+import mujoco
+import numpy as np
+
+from teleop.operator_plan import OperatorPlan
+from teleop.panda_model import ToolSpec
+
+
+@dataclass(frozen=True)
+class TaskVariation:
+    """One episode's draw. ``visible`` is what cameras and a perception system can see;
+    ``hidden`` are contact parameters that neither cameras nor the robot state reveal."""
+
+    visible: dict[str, float]
+    hidden: dict[str, float]
+
+
+@dataclass(frozen=True)
+class TaskProgress:
+    """Task state as the detectors see it (they may read the simulator: they are the judge)."""
+
+    phase_cue: float = 0.0
+    """0..1, the visible completion (pump stroke, insertion depth, cleaned area, flip angle)."""
+    contact: bool = False
+    """The robot touches the task object now."""
+    loose: bool = False
+    """The loose criterion has been met at some time."""
+    strict: bool = False
+    """The strict criterion holds (pump, plug: was met; switch: flipped and staying)."""
+
+
+class TaskMonitor(ABC):
+    """Per-episode detector; ``update`` runs at 100 Hz, ``apply`` before every physics step."""
+
+    def apply(self, data: mujoco.MjData) -> None:  # noqa: B027 - optional hook
+        """Add task forces (a detent, say) to ``data.qfrc_applied``."""
+
+    @abstractmethod
+    def update(self, data: mujoco.MjData) -> TaskProgress:
+        """Advance the detectors and return the progress so far."""
+
+    def finish(self, data: mujoco.MjData) -> TaskProgress:
+        """Final verdict at the end of the episode; defaults to the last update."""
+        return self.update(data)
+
+
+@dataclass(frozen=True)
+class RobotGeoms:
+    """Geom ids of the robot (arm, hand, fingers, tool), to tell robot contacts apart."""
+
+    ids: frozenset[int] = field(default_factory=frozenset)
+
+    @staticmethod
+    def of(model: mujoco.MjModel) -> RobotGeoms:
+        root = model.body("panda_link0").id
+        bodies = {b for b in range(model.nbody) if _descends(model, b, root)}
+        return RobotGeoms(
+            frozenset(g for g in range(model.ngeom) if model.geom_bodyid[g] in bodies)
+        )
+
+
+def _descends(model: mujoco.MjModel, body: int, root: int) -> bool:
+    while body > 0:
+        if body == root:
+            return True
+        body = int(model.body_parentid[body])
+    return False
+
+
+def touching(data: mujoco.MjData, robot: RobotGeoms, geoms: frozenset[int]) -> bool:
+    """True if any robot geom is in contact with any of ``geoms``."""
+    for i in range(data.ncon):
+        c = data.contact[i]
+        g1, g2 = int(c.geom1), int(c.geom2)
+        if (g1 in geoms and g2 in robot.ids) or (g2 in geoms and g1 in robot.ids):
+            return True
+    return False
+
+
+class Task(ABC):
+    """A registered task. Subclasses set the class attributes and implement four methods."""
+
+    name: ClassVar[str]
+    instruction: ClassVar[str]
+    tool: ClassVar[ToolSpec]
+
+    @abstractmethod
+    def sample(self, rng: np.random.Generator) -> TaskVariation:
+        """Draw the visible placement and the hidden contact parameters."""
+
+    @abstractmethod
+    def build(self, spec: mujoco.MjSpec, variation: TaskVariation) -> None:
+        """Add the task's objects to a scene spec."""
+
+    @abstractmethod
+    def monitor(self, model: mujoco.MjModel, variation: TaskVariation) -> TaskMonitor:
+        """A fresh detector for one episode on the compiled scene."""
+
+    @abstractmethod
+    def plan(self, visible: dict[str, float]) -> OperatorPlan:
+        """The operator's plan, from what it can see only (never the hidden parameters)."""

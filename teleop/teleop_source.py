@@ -1,0 +1,47 @@
+"""Bilateral teleoperation as a command source: position forward, force back."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from teleop.command_source import CommandSource, FollowerReadout, JointCommand, LeaderState
+from teleop.leader import Leader
+from teleop.operator import ScriptedOperator
+
+
+class TeleopSource(CommandSource):
+    """The follower's desired joints are the leader's joints; the leader receives
+    -k_fb * the follower's tau_ext_hat; the scripted operator's hand back-drives the leader."""
+
+    def __init__(self, leader: Leader, operator: ScriptedOperator) -> None:
+        self.leader = leader
+        self.operator = operator
+
+    def reset(self, follower: FollowerReadout) -> None:
+        self.leader.reset(np.asarray(follower.q[:7]))
+        self.operator.reset(self.leader)
+
+    def step(self, follower: FollowerReadout, visible_cue: float) -> JointCommand:
+        t = follower.time
+        if self.operator.due(t):
+            seen = self.leader.dynamics.tool_pose(np.asarray(follower.q))[0]
+            self.operator.update(t, self.leader, visible_cue, seen)
+        self.leader.step(self.operator.hand_wrench(t, self.leader), follower.tau_ext)
+        return JointCommand(self.leader.q.copy(), self.operator.plan.gripper)
+
+    @property
+    def finished(self) -> bool:
+        return self.operator.finished
+
+    @property
+    def phase(self) -> str:
+        return self.operator.phase.value
+
+    def leader_state(self) -> LeaderState:
+        d = self.leader.data
+        return LeaderState(
+            q=d.qpos[:7].copy(),
+            qd=d.qvel[:7].copy(),
+            feedback_torque=self.leader.feedback_torque.copy(),
+            hand_wrench=np.asarray(self.leader.hand_wrench, dtype=float).copy(),
+        )

@@ -1,0 +1,3 @@
+"""Shared fixtures. ``teleop`` is imported first so MuJoCo renders headless through EGL."""
+
+import teleop  # noqa: F401

@@ -1,0 +1,21 @@
+import pytest
+
+from teleop.errors import DuplicateNameError, UnknownNameError
+from teleop.registry import Registry
+from teleop.tasks.registry import TASKS
+
+
+def test_unknown_task_lists_the_known_ones() -> None:
+    with pytest.raises(UnknownNameError) as info:
+        TASKS.create("pump_botle")
+    message = str(info.value)
+    for name in ("pump_bottle", "clean_whiteboard", "insert_plug", "flip_rocker_switch"):
+        assert name in message
+
+
+def test_duplicate_registration_raises() -> None:
+    registry: Registry[int] = Registry("thing")
+    registry.register("a", lambda: 1)
+    with pytest.raises(DuplicateNameError):
+        registry.register("a", lambda: 2)
+    assert registry.create("a") == 1

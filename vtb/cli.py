@@ -1,0 +1,38 @@
+"""The ``vtb`` command: gathers each package's subcommands."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+import teleop  # noqa: F401  (sets the headless GL backend before mujoco loads)
+from teleop import cli as teleop_cli
+from teleop.errors import VtbError
+from vtb import demo
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="vtb", description="VT-Bridge Studio: contact-rich demonstrations in simulation."
+    )
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    demo.register(sub)
+    teleop_cli.register(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except VtbError as exc:
+        print(f"vtb {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"vtb {args.command}: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())
