@@ -10,7 +10,8 @@ from teleop.panda_model import ToolSpec
 from teleop.tasks.base import RobotGeoms, Task, TaskMonitor, TaskProgress, TaskVariation, touching
 
 THROW = 0.2
-"""rad, the rocker rests at -THROW (off) or +THROW (on)."""
+"""rad, the rocker rests tilted by -THROW (off) or +THROW (on); the joint angle is 0 when off
+and 2 THROW when on, so the model's default state is "off"."""
 ARM = 0.022
 """m, from the hinge to where the operator presses."""
 HOUSING_TOP = 0.06
@@ -31,10 +32,11 @@ class RockerMonitor(TaskMonitor):
 
     def apply(self, data: mujoco.MjData) -> None:
         # The detent pushes the rocker to whichever end is nearer: two stable states.
-        data.qfrc_applied[self._vadr] = self._torque * np.tanh(data.qpos[self._qadr] / 0.02)
+        tilt = data.qpos[self._qadr] - THROW
+        data.qfrc_applied[self._vadr] = self._torque * np.tanh(tilt / 0.02)
 
     def update(self, data: mujoco.MjData) -> TaskProgress:
-        angle = float(data.qpos[self._qadr])
+        angle = float(data.qpos[self._qadr]) - THROW  # tilt from the centre
         contact = touching(data, self._robot, self._rocker)
         self._contacted |= contact
         return TaskProgress(
@@ -72,7 +74,8 @@ class FlipRockerSwitch(Task):
             contype=1,
             conaffinity=1,
         )
-        rocker = housing.add_body(name="rocker", pos=[0.0, 0.0, top])
+        off = [np.cos(-THROW / 2), 0.0, np.sin(-THROW / 2), 0.0]  # tilted -THROW about y
+        rocker = housing.add_body(name="rocker", pos=[0.0, 0.0, top], quat=off)
         rocker.mass = 0.01
         rocker.inertia = [2e-6, 4e-6, 4e-6]
         rocker.explicitinertial = True
@@ -80,12 +83,11 @@ class FlipRockerSwitch(Task):
             name="rocker",
             type=mujoco.mjtJoint.mjJNT_HINGE,
             axis=[0.0, 1.0, 0.0],
-            range=[-THROW, THROW],
+            range=[0.0, 2 * THROW],
             limited=mujoco.mjtLimited.mjLIMITED_TRUE,
         )
         joint.damping = [0.002, 0.0, 0.0]
         joint.armature = 1e-4
-        joint.ref = 0.0
         rocker.add_geom(
             name="rocker",
             type=mujoco.mjtGeom.mjGEOM_BOX,
@@ -98,7 +100,7 @@ class FlipRockerSwitch(Task):
 
     def monitor(self, model: mujoco.MjModel, variation: TaskVariation) -> TaskMonitor:
         torque = variation.hidden["trigger_force"] * ARM * np.cos(THROW)
-        return _start_off(RockerMonitor(model, torque), model)
+        return RockerMonitor(model, torque)
 
     def plan(self, visible: dict[str, float]) -> OperatorPlan:
         x, y = visible["switch_x"] + ARM * np.cos(THROW), visible["switch_y"]
@@ -113,8 +115,3 @@ class FlipRockerSwitch(Task):
             done_cue=1.0,
             hold=0.2,
         )
-
-
-def _start_off(monitor: RockerMonitor, model: mujoco.MjModel) -> RockerMonitor:
-    model.qpos0[model.jnt_qposadr[model.joint("rocker").id]] = -THROW
-    return monitor
