@@ -8,11 +8,13 @@ Run: ``uv run python benchmarks/teleop_speed.py [--tasks ...] [--seed S]``.
 from __future__ import annotations
 
 import argparse
+import os
 import time
 
-import mujoco
+os.environ.setdefault("MUJOCO_GL", "egl")  # before mujoco loads: headless rendering
 
-import teleop  # noqa: F401  (headless GL)
+import mujoco  # noqa: E402
+
 from teleop.cameras import CameraRig
 from teleop.config import TeleopConfig
 from teleop.session import Episode
