@@ -70,7 +70,7 @@ class InsertPlug(Task):
     )
 
     def sample(self, rng: np.random.Generator) -> TaskVariation:
-        seat = rng.uniform(34.0, 46.0)
+        seat = rng.uniform(30.0, 50.0)
         return TaskVariation(
             visible={"socket_x": rng.uniform(0.44, 0.54), "socket_y": rng.uniform(-0.08, 0.08)},
             hidden={
@@ -134,9 +134,9 @@ class InsertPlug(Task):
             contact_height=SOCKET_TOP - FREE_DEPTH,
             path=((x, y),),
             force_start=8.0,
-            force_rate=12.0,
+            force_rate=10.0,
             force_max=60.0,
             done_cue=0.98,
-            hold=0.4,
+            hold=0.1,
             gripper=PLUG_HALF[0],
         )

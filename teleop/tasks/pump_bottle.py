@@ -46,7 +46,7 @@ class PumpBottle(Task):
     tool = ToolSpec()
 
     def sample(self, rng: np.random.Generator) -> TaskVariation:
-        full = rng.uniform(32.0, 46.0)
+        full = rng.uniform(28.0, 50.0)
         return TaskVariation(
             visible={"bottle_x": rng.uniform(0.44, 0.54), "bottle_y": rng.uniform(-0.08, 0.08)},
             hidden={
@@ -101,8 +101,8 @@ class PumpBottle(Task):
             contact_height=BOTTLE_HEIGHT,
             path=((x, y),),
             force_start=8.0,
-            force_rate=14.0,
+            force_rate=10.0,
             force_max=60.0,
             done_cue=0.97,
-            hold=0.4,
+            hold=0.1,
         )
