@@ -12,11 +12,12 @@ import os
 import time
 
 os.environ.setdefault("MUJOCO_GL", "egl")  # before mujoco loads: headless rendering
+os.environ.setdefault("LP_NUM_THREADS", "0")  # as teleop sets it: render on this thread
 
 import mujoco  # noqa: E402
 
 from teleop.cameras import CameraRig
-from teleop.config import TeleopConfig
+from teleop.config import HOME_Q, TeleopConfig
 from teleop.session import Episode
 from teleop.tasks.registry import TASKS
 
@@ -35,8 +36,10 @@ def bare_loop(task: str, seed: int, config: TeleopConfig, steps: int) -> float:
     """Wall seconds of ``steps`` mj_steps of both models plus the same rendering."""
     episode = Episode(task, seed, config, render=False)
     follower = mujoco.MjData(episode.model)
+    follower.qpos[:7] = HOME_Q  # render the arm where the episode starts, not stretched up
     leader_model = episode.source.leader.model
     leader = mujoco.MjData(leader_model)
+    leader.qpos[:7] = HOME_Q
     cameras = CameraRig(episode.model, config.camera)
     per_frame = 1.0 / (config.sample_rate * config.timestep)
     next_frame = 0.0

@@ -24,6 +24,9 @@ class FollowerReadout(Protocol):
 
     @property
     def tau_ext(self) -> np.ndarray: ...
+    def tool_pose(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Tool position (3,) m and rotation (3, 3) for arm joints ``q`` (7,) (kinematics)."""
+        ...
 
 
 @dataclass(frozen=True)

@@ -94,8 +94,8 @@ class Follower:
 
     def command(self, q_des: np.ndarray, gripper: float) -> None:
         """Set the desired arm joints (7,) rad and the finger opening, m per finger (0..0.04)."""
-        self.q_des = np.asarray(q_des, dtype=float)
-        self.gripper_command = float(np.clip(gripper, 0.0, 0.04))
+        self.q_des = q_des
+        self.gripper_command = min(max(float(gripper), 0.0), 0.04)
 
     def _measure(self) -> None:
         if self._noise_index >= _NOISE_BLOCK:

@@ -5,18 +5,21 @@ from __future__ import annotations
 
 import mujoco
 import numpy as np
-import pinocchio as pin
 
 from teleop.config import ARM_DOF, LeaderConfig
-from teleop.panda_model import PandaDynamics, ToolSpec, panda_spec
+from teleop.panda_model import HAND_BODY, TOOL_FRAME, ToolSpec, panda_spec
 
 NULLSPACE_PERIOD = 10
-"""Steps between updates of the null-space projector of the posture torque."""
+"""Steps between updates of the Jacobian and the null-space projector (100 Hz)."""
 
 
 class Leader:
     """Joint torques: gravity (by the simulator's gravcomp) + feedback + null-space posture;
-    the operator's hand wrench enters as an applied external force at the tool point."""
+    the operator's hand wrench enters as an applied external wrench at the tool point.
+
+    The tool pose and twist come from MuJoCo's own kinematics of the last step; the tool
+    Jacobian (for the posture projector and for the felt wrench) is refreshed at 100 Hz.
+    """
 
     def __init__(self, tool: ToolSpec, config: LeaderConfig, timestep: float) -> None:
         spec = panda_spec(tool, collide=False, joint_damping=np.asarray(config.joint_damping))
@@ -26,14 +29,16 @@ class Leader:
         self.model = spec.compile()
         self.data = mujoco.MjData(self.model)
         self.config = config
-        self.dynamics = PandaDynamics(tool)
+        self._site = self.model.site(TOOL_FRAME).id
+        self._hand = self.model.body(HAND_BODY).id
         self.feedback_torque = np.zeros(ARM_DOF)
         """Nm (7,), the reflected contact torque applied by the leader's motors."""
         self.hand_wrench = np.zeros(6)
         """N, Nm (6,), the operator's wrench at the tool point, base frame."""
         self._home = np.zeros(ARM_DOF)
-        self._jac = np.zeros((6, 9))
+        self._jac = np.zeros((6, self.model.nv))
         self._nullspace = np.eye(ARM_DOF)
+        self._velocity = np.zeros(6)
         self._steps = 0
 
     def reset(self, q_home: np.ndarray) -> None:
@@ -44,29 +49,40 @@ class Leader:
         self.feedback_torque[:] = 0.0
         self.hand_wrench[:] = 0.0
         self._steps = 0
-        self.update_kinematics()
+        self._refresh_jacobian()
 
     @property
     def q(self) -> np.ndarray:
         """Leader arm joints, rad (7,): the follower's desired joints."""
         return self.data.qpos[:ARM_DOF]
 
-    def update_kinematics(self) -> None:
-        """Tool pose, Jacobian (6, 9) and twist of the leader at its current state."""
-        q = self.data.qpos[:9]
-        dyn = self.dynamics
-        self._jac = pin.computeFrameJacobian(
-            dyn.model, dyn.data, q, dyn.tool_frame, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+    @property
+    def tool_position(self) -> np.ndarray:
+        """Tool point, m (3,), base frame."""
+        return self.data.site_xpos[self._site]
+
+    @property
+    def tool_rotation(self) -> np.ndarray:
+        """Tool orientation (3, 3), base frame."""
+        return self.data.site_xmat[self._site].reshape(3, 3)
+
+    @property
+    def tool_twist(self) -> np.ndarray:
+        """[v, w] of the tool point (6,), m/s and rad/s, base frame."""
+        mujoco.mj_objectVelocity(
+            self.model, self.data, mujoco.mjtObj.mjOBJ_SITE, self._site, self._velocity, 0
         )
-        placement = dyn.data.oMf[dyn.tool_frame]  # updated by computeFrameJacobian
-        self.tool_position = placement.translation.copy()
-        self.tool_rotation = placement.rotation.copy()
-        self.tool_twist = self._jac @ self.data.qvel[:9]
+        return np.concatenate([self._velocity[3:], self._velocity[:3]])
 
     @property
     def jacobian(self) -> np.ndarray:
-        """Tool-point Jacobian of the arm joints, (6, 7), base frame."""
+        """Tool-point Jacobian of the arm joints, (6, 7), base frame (refreshed at 100 Hz)."""
         return self._jac[:, :ARM_DOF]
+
+    def _refresh_jacobian(self) -> None:
+        mujoco.mj_jacSite(self.model, self.data, self._jac[:3], self._jac[3:], self._site)
+        jac = self.jacobian
+        self._nullspace = np.eye(ARM_DOF) - jac.T @ np.linalg.pinv(jac, rcond=1e-3).T
 
     def step(self, hand_wrench: np.ndarray, follower_tau_ext: np.ndarray) -> None:
         """Advance one step with the hand wrench (6,) and the follower's tau_ext_hat (7,)."""
@@ -74,13 +90,15 @@ class Leader:
         # tau_ext_hat is what the follower exerts on the scene; the operator must feel the
         # scene pushing back, hence the minus sign.
         self.feedback_torque = -self.config.feedback_gain * follower_tau_ext
-        jac = self.jacobian
         if self._steps % NULLSPACE_PERIOD == 0:
-            self._nullspace = np.eye(ARM_DOF) - jac.T @ np.linalg.pinv(jac, rcond=1e-3).T
+            self._refresh_jacobian()
         self._steps += 1
-        nullspace = self._nullspace @ (self.config.nullspace_stiffness * (self._home - self.q))
+        posture = self._nullspace @ (self.config.nullspace_stiffness * (self._home - self.q))
         d = self.data
-        d.qfrc_applied[:ARM_DOF] = jac.T @ hand_wrench
-        d.ctrl[:ARM_DOF] = self.feedback_torque + nullspace
+        d.qfrc_applied[:] = 0.0
+        mujoco.mj_applyFT(
+            self.model, d, hand_wrench[:3], hand_wrench[3:], self.tool_position, self._hand,
+            d.qfrc_applied,
+        )
+        d.ctrl[:ARM_DOF] = self.feedback_torque + posture
         mujoco.mj_step(self.model, d)
-        self.update_kinematics()

@@ -57,7 +57,7 @@ class ScriptedOperator:
         self._retreat_time = rng.uniform(0.8, 1.2)
         self._aim_offset = rng.normal(0.0, 0.0008, 2)
         self._tremor_amp = rng.uniform(0.1e-3, 0.3e-3, 3)
-        self._tremor_freq = rng.uniform(7.0, 11.0, 3)
+        self._tremor_omega = 2 * np.pi * rng.uniform(7.0, 11.0, 3)
         self._tremor_phase = rng.uniform(0.0, 2 * np.pi, 3)
         self._force_jitter = rng.uniform(-1.0, 1.0)
         self._force_gain = 0.005  # m/(N s): how fast the hand sinks per newton of force error
@@ -180,13 +180,13 @@ class ScriptedOperator:
 
     def hand_wrench(self, t: float, leader: Leader) -> np.ndarray:
         """The hand's spring-damper wrench on the leader's tool point (6,), N and Nm."""
-        tremor = self._tremor_amp * np.sin(2 * np.pi * self._tremor_freq * t + self._tremor_phase)
+        tremor = self._tremor_amp * np.sin(self._tremor_omega * t + self._tremor_phase)
         twist = leader.tool_twist
-        force = HAND_STIFFNESS * (self._target + tremor - leader.tool_position)
-        force -= HAND_DAMPING * twist[:3]
-        r_err = self._rotation @ leader.tool_rotation.T
-        axis = 0.5 * np.array(
-            [r_err[2, 1] - r_err[1, 2], r_err[0, 2] - r_err[2, 0], r_err[1, 0] - r_err[0, 1]]
-        )
-        torque = HAND_ROT_STIFFNESS * axis - HAND_ROT_DAMPING * twist[3:]
-        return np.concatenate([force, torque])
+        rot = leader.tool_rotation
+        r = self._rotation @ rot.T
+        axis = 0.5 * np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]])
+        wrench = np.empty(6)
+        wrench[:3] = HAND_STIFFNESS * (self._target + tremor - leader.tool_position)
+        wrench[:3] -= HAND_DAMPING * twist[:3]
+        wrench[3:] = HAND_ROT_STIFFNESS * axis - HAND_ROT_DAMPING * twist[3:]
+        return wrench

@@ -36,10 +36,9 @@ class SafetyReflex:
         """Return True when tripped (now or before). tau_ext (7,) Nm, wrench (6,) N / Nm."""
         if self.event is not None:
             return True
-        force = math.sqrt(wrench[0] ** 2 + wrench[1] ** 2 + wrench[2] ** 2)
-        torque = math.sqrt(wrench[3] ** 2 + wrench[4] ** 2 + wrench[5] ** 2)
+        force = math.sqrt(float(wrench[:3] @ wrench[:3]))
+        torque = math.sqrt(float(wrench[3:] @ wrench[3:]))
         over = np.abs(tau_ext) > self._max_joint
-        reason = None
         if force > self.config.max_force:
             reason = f"force {force:.1f} N > {self.config.max_force:g} N"
         elif torque > self.config.max_torque:
@@ -47,6 +46,7 @@ class SafetyReflex:
         elif over.any():
             j = int(np.argmax(over))
             reason = f"joint {j + 1} torque {tau_ext[j]:.1f} Nm > {self._max_joint[j]:g} Nm"
-        if reason is not None:
-            self.event = ReflexEvent(time, reason)
-        return self.event is not None
+        else:
+            return False
+        self.event = ReflexEvent(time, reason)
+        return True

@@ -24,7 +24,7 @@ class TeleopSource(CommandSource):
     def step(self, follower: FollowerReadout, visible_cue: float) -> JointCommand:
         t = follower.time
         if self.operator.due(t):
-            seen = self.leader.dynamics.tool_pose(np.asarray(follower.q))[0]
+            seen = follower.tool_pose(follower.q[:7])[0]
             self.operator.update(t, self.leader, visible_cue, seen)
         self.leader.step(self.operator.hand_wrench(t, self.leader), follower.tau_ext)
         return JointCommand(self.leader.q.copy(), self.operator.plan.gripper)
