@@ -97,7 +97,12 @@ class Leader:
         d = self.data
         d.qfrc_applied[:] = 0.0
         mujoco.mj_applyFT(
-            self.model, d, hand_wrench[:3], hand_wrench[3:], self.tool_position, self._hand,
+            self.model,
+            d,
+            hand_wrench[:3],
+            hand_wrench[3:],
+            self.tool_position,
+            self._hand,
             d.qfrc_applied,
         )
         d.ctrl[:ARM_DOF] = self.feedback_torque + posture

@@ -6,6 +6,7 @@ import argparse
 import sys
 
 import teleop  # noqa: F401  (sets the headless GL backend before mujoco loads)
+from recorder import cli as recorder_cli
 from teleop import cli as teleop_cli
 from teleop.errors import VtbError
 from vtb import demo
@@ -18,6 +19,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     demo.register(sub)
     teleop_cli.register(sub)
+    recorder_cli.register(sub)
     return parser
 
 

@@ -1,13 +1,17 @@
-"""``vtb demo``: one scripted teleoperation episode of the default task, with camera frames."""
+"""``vtb demo``: record one scripted teleoperation episode of the default task and read it back."""
 
 from __future__ import annotations
 
 import argparse
+import shutil
 import time
 from pathlib import Path
 
 import numpy as np
 
+from recorder.reader import read_episode
+from recorder.record import episode_id, record_episode
+from recorder.verify import verify_file
 from teleop.cli import describe
 from teleop.errors import OutputExistsError
 from teleop.session import Episode
@@ -19,46 +23,50 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if out.exists():
         raise OutputExistsError(out)
+    work = out.with_name(out.name + ".partial")
+    if work.exists():
+        shutil.rmtree(work)
+    work.mkdir(parents=True)
     start = time.perf_counter()
-    frames: dict[str, np.ndarray] = {}
-    peak_offset = 0.0
+    mcap_path = work / f"{episode_id(args.task, args.seed)}.mcap"
     with Episode(args.task, args.seed) as episode:
         print(f"task {args.task}: {episode.task.instruction!r}, seed {args.seed}")
-        for sample in episode.samples():
-            offset = sample.pose_desired.position[2] - sample.pose_executed.position[2]
-            if abs(offset) > abs(peak_offset):
-                peak_offset = offset
-                frames = dict(sample.images or {})
-            if round(sample.time * 30) % 30 == 0:
+
+        def show(t: float) -> None:
+            if round(t * 30) % 30 == 0:
+                f = episode.follower
                 print(
-                    f"  t={sample.time:5.1f} s {sample.phase:<9} "
-                    f"fz_est={sample.wrench_ext[2]:7.2f} N "
-                    f"fz_true={sample.contact_wrench[2]:7.2f} N "
-                    f"z_des-z_exe={100 * offset:5.2f} cm cue={sample.progress.phase_cue:.2f}",
+                    f"  t={t:5.1f} s {episode.source.phase:<9} fz_est={f.wrench_ext[2]:7.2f} N "
+                    f"cue={episode.progress.phase_cue:.2f}",
                     flush=True,
                 )
-        result = episode.result
-    wall = time.perf_counter() - start
-    print(describe(result))
-    print(f"peak desired-minus-executed z offset {100 * peak_offset:.2f} cm")
-    print(
-        f"{result.duration:.1f} s simulated in {wall:.1f} s "
-        f"({result.duration / wall:.1f}x real time)"
-    )
-    import cv2
 
-    tmp = out.with_name(out.name + ".partial")
-    tmp.mkdir(parents=True, exist_ok=False)
-    for name, image in frames.items():
-        cv2.imwrite(str(tmp / f"{name}_at_peak_force.png"), image[:, :, ::-1])
-    tmp.rename(out)
-    print(f"camera frames at the peak offset written to {out}/")
+        summary = record_episode(episode, mcap_path, on_sample=show)
+    wall = time.perf_counter() - start
+    print(describe(summary.result))
+    print(
+        f"{summary.result.duration:.1f} s simulated and recorded in {wall:.1f} s "
+        f"({summary.result.duration / wall:.1f}x real time)"
+    )
+    print(verify_file(mcap_path).line())
+    recorded = read_episode(mcap_path)
+    offset = recorded.pose_desired[:, 2] - recorded.pose_executed[:, 2]
+    k = int(np.argmax(np.abs(offset)))
+    print(
+        f"read back {len(recorded)} samples; peak desired-minus-executed z offset "
+        f"{100 * offset[k]:.2f} cm at t={recorded.time[k]:.2f} s, where fz_est="
+        f"{recorded.wrench_ext[k, 2]:.1f} N and fz_true={recorded.contact_wrench[k, 2]:.1f} N"
+    )
+    for name, frames in recorded.images.items():
+        (work / f"{name}_at_peak_offset.jpg").write_bytes(frames[k])
+    work.rename(out)
+    print(f"wrote {out / mcap_path.name} and the camera frames at the peak offset to {out}/")
     return 0
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("demo", help="run one scripted teleoperation episode and save frames")
+    p = sub.add_parser("demo", help="record one scripted teleoperation episode and read it back")
     p.add_argument("--task", default=DEFAULT_TASK, help=f"one of: {', '.join(TASKS.names())}")
     p.add_argument("--seed", type=int, default=0, help="episode seed (default 0)")
-    p.add_argument("--out", default="out/demo", help="folder for the frames; must not exist")
+    p.add_argument("--out", default="out/demo", help="output folder; must not exist")
     p.set_defaults(func=_cmd_demo)

@@ -1,0 +1,56 @@
+"""Recording throughput: sim seconds per wall second and MB/s written, one episode per task,
+against the simulation-only loop (the same episode, cameras rendered, nothing written)
+measured in the same run. The recorder may add at most 20% on top of the simulation.
+
+Run: ``uv run python benchmarks/record_speed.py [--tasks ...] [--seed S]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import tempfile
+import time
+from pathlib import Path
+
+os.environ.setdefault("MUJOCO_GL", "egl")  # before mujoco loads: headless rendering
+os.environ.setdefault("LP_NUM_THREADS", "0")
+
+from recorder.record import record_episode  # noqa: E402
+from teleop.session import Episode  # noqa: E402
+from teleop.tasks.registry import TASKS  # noqa: E402
+
+
+def simulate(task: str, seed: int) -> tuple[float, float]:
+    with Episode(task, seed) as episode:
+        start = time.perf_counter()
+        result = episode.run()
+        return result.duration, time.perf_counter() - start
+
+
+def record(task: str, seed: int, folder: Path) -> tuple[float, float, float]:
+    with Episode(task, seed) as episode:
+        start = time.perf_counter()
+        summary = record_episode(episode, folder / f"{task}.mcap")
+        wall = time.perf_counter() - start
+    return summary.result.duration, wall, summary.path.stat().st_size / 1e6
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--tasks", nargs="*", default=TASKS.names())
+    parser.add_argument("--seed", type=int, default=0)
+    args = parser.parse_args()
+    print(f"{'task':<20} {'sim x RT':>9} {'record x RT':>12} {'MB/s':>7} {'record/sim':>11}")
+    with tempfile.TemporaryDirectory() as tmp:
+        for task in args.tasks:
+            sim, sim_wall = simulate(task, args.seed)
+            rec, rec_wall, mb = record(task, args.seed, Path(tmp))
+            print(
+                f"{task:<20} {sim / sim_wall:9.2f} {rec / rec_wall:12.2f} "
+                f"{mb / rec_wall:7.2f} {rec_wall / sim_wall:11.2f}"
+            )
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,103 @@
+"""The ``episode_start`` and ``episode`` metadata records, as typed objects.
+
+MCAP metadata maps strings to strings; structured values are stored as JSON text.
+"""
+
+from __future__ import annotations
+
+import json
+import platform
+from dataclasses import asdict, dataclass
+from importlib import metadata as importlib_metadata
+from typing import Any
+
+START_RECORD = "episode_start"
+"""Written when recording starts, so a damaged file still says what it holds."""
+FINAL_RECORD = "episode"
+"""Written when the episode ends; a file without it is incomplete."""
+
+
+def software_versions() -> dict[str, str]:
+    """Versions of the packages that shape a recording."""
+    versions = {"python": platform.python_version()}
+    for name in ("vt-bridge-studio", "mujoco", "pin", "mcap", "mcap-ros2-support", "numpy"):
+        try:
+            versions[name] = importlib_metadata.version(name)
+        except importlib_metadata.PackageNotFoundError:
+            versions[name] = "unknown"
+    return versions
+
+
+@dataclass(frozen=True)
+class EpisodeHeader:
+    """What is known when an episode starts."""
+
+    episode_id: str
+    """``{task}_{seed:06d}``: identifies the recording across exports."""
+    task: str
+    instruction: str
+    seed: int
+    visible: dict[str, float]
+    hidden: dict[str, float]
+    """Hidden contact parameters: for analysis only, never for a policy."""
+    config: dict[str, Any]
+    """The teleop configuration tree as plain data."""
+    versions: dict[str, str]
+    source: str
+    """What drove the follower: ``teleop`` or a policy's name."""
+
+    def to_record(self) -> dict[str, str]:
+        out = {k: v if isinstance(v, str) else json.dumps(v) for k, v in asdict(self).items()}
+        out["seed"] = str(self.seed)
+        return out
+
+    @staticmethod
+    def from_record(data: dict[str, str]) -> EpisodeHeader:
+        return EpisodeHeader(
+            episode_id=data["episode_id"],
+            task=data["task"],
+            instruction=data["instruction"],
+            seed=int(data["seed"]),
+            visible=json.loads(data["visible"]),
+            hidden=json.loads(data["hidden"]),
+            config=json.loads(data["config"]),
+            versions=json.loads(data["versions"]),
+            source=data.get("source", "teleop"),
+        )
+
+
+@dataclass(frozen=True)
+class EpisodeOutcome:
+    """What is known when an episode ends."""
+
+    success_strict: bool
+    success_loose: bool
+    duration: float
+    """s of simulated time."""
+    peak_force: float
+    """N."""
+    finished: bool
+    """The command source finished before the time limit."""
+    reflex: str
+    """Reason of the safety reflex, empty if it never tripped."""
+
+    def to_record(self) -> dict[str, str]:
+        return {
+            "success_strict": json.dumps(self.success_strict),
+            "success_loose": json.dumps(self.success_loose),
+            "duration": repr(self.duration),
+            "peak_force": repr(self.peak_force),
+            "finished": json.dumps(self.finished),
+            "reflex": self.reflex,
+        }
+
+    @staticmethod
+    def from_record(data: dict[str, str]) -> EpisodeOutcome:
+        return EpisodeOutcome(
+            success_strict=json.loads(data["success_strict"]),
+            success_loose=json.loads(data["success_loose"]),
+            duration=float(data["duration"]),
+            peak_force=float(data["peak_force"]),
+            finished=json.loads(data["finished"]),
+            reflex=data.get("reflex", ""),
+        )

@@ -1,0 +1,186 @@
+"""Record scripted teleoperation episodes headless, one MCAP file each, optionally in parallel."""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+from collections.abc import Callable
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+from recorder.metadata import EpisodeHeader, EpisodeOutcome, software_versions
+from recorder.writer import EpisodeWriter, partial_path
+from teleop.config import TeleopConfig
+from teleop.errors import ConfigError, OutputExistsError
+from teleop.sample import EpisodeResult
+from teleop.session import Episode
+from teleop.tasks.registry import TASKS
+
+
+def episode_id(task: str, seed: int) -> str:
+    """File stem and identity of a recording."""
+    return f"{task}_{seed:06d}"
+
+
+def episode_seed(seed: int, index: int) -> int:
+    """Episode ``index`` of a run started at ``seed`` uses seed + index (any worker count)."""
+    return seed + index
+
+
+@dataclass(frozen=True)
+class RecordedSummary:
+    """One line of the record command's report."""
+
+    path: Path
+    result: EpisodeResult
+    megabytes: float
+
+
+def header_for(episode: Episode, source: str = "teleop") -> EpisodeHeader:
+    return EpisodeHeader(
+        episode_id=episode_id(episode.task.name, episode.seed),
+        task=episode.task.name,
+        instruction=episode.task.instruction,
+        seed=episode.seed,
+        visible=dict(episode.variation.visible),
+        hidden=dict(episode.variation.hidden),
+        config=asdict(episode.config),
+        versions=software_versions(),
+        source=source,
+    )
+
+
+def outcome_of(result: EpisodeResult) -> EpisodeOutcome:
+    return EpisodeOutcome(
+        success_strict=result.success_strict,
+        success_loose=result.success_loose,
+        duration=result.duration,
+        peak_force=result.peak_force,
+        finished=result.finished,
+        reflex=result.reflex.reason if result.reflex else "",
+    )
+
+
+def record_episode(
+    episode: Episode,
+    path: Path,
+    *,
+    source: str = "teleop",
+    on_sample: Callable[[float], None] | None = None,
+) -> RecordedSummary:
+    """Run ``episode`` to its end, writing every sample; returns the finished file."""
+    with EpisodeWriter(path, header_for(episode, source)) as writer:
+        reflexed = False
+        for sample in episode.samples():
+            writer.write(sample)
+            event = episode.follower.reflex.event
+            if event is not None and not reflexed:
+                writer.event(event.time, "safety_reflex", event.reason)
+                reflexed = True
+            if on_sample is not None:
+                on_sample(sample.time)
+        assert episode.result is not None
+        final = writer.finish(outcome_of(episode.result))
+        return RecordedSummary(final, episode.result, writer.bytes_written / 1e6)
+
+
+def targets(out: Path, task: str, seed: int, episodes: int) -> list[tuple[int, Path]]:
+    """(seed, path) per episode; refuses paths that exist already, before any work."""
+    pairs = [
+        (episode_seed(seed, i), out / f"{episode_id(task, episode_seed(seed, i))}.mcap")
+        for i in range(episodes)
+    ]
+    for _, path in pairs:
+        for existing in (path, partial_path(path)):
+            if existing.exists():
+                raise OutputExistsError(existing)
+    return pairs
+
+
+_progress_queue: mp.Queue | None = None
+
+
+def _init_worker(queue: mp.Queue) -> None:
+    global _progress_queue
+    _progress_queue = queue
+
+
+def _work(job: tuple[str, int, Path, TeleopConfig]) -> RecordedSummary:
+    task, seed, path, config = job
+    last = [0.0]
+
+    def report(t: float) -> None:
+        if _progress_queue is not None and t - last[0] >= 1.0:
+            _progress_queue.put(t - last[0])
+            last[0] = t
+
+    with Episode(task, seed, config) as episode:
+        summary = record_episode(episode, path, on_sample=report)
+    if _progress_queue is not None:
+        _progress_queue.put(summary.result.duration - last[0])
+    return summary
+
+
+def record_many(
+    task: str,
+    episodes: int,
+    out: Path,
+    seed: int,
+    workers: int,
+    config: TeleopConfig,
+    on_episode: Callable[[RecordedSummary], None],
+    on_sim_time: Callable[[float], None],
+) -> list[RecordedSummary]:
+    """Record ``episodes`` episodes into ``out`` with ``workers`` processes."""
+    TASKS.create(task)
+    if episodes < 1:
+        raise ConfigError(f"--episodes must be at least 1, got {episodes}")
+    if workers < 1:
+        raise ConfigError(f"--workers must be at least 1, got {workers}")
+    out.mkdir(parents=True, exist_ok=True)
+    jobs = [(task, s, p, config) for s, p in targets(out, task, seed, episodes)]
+    summaries: list[RecordedSummary] = []
+    if workers == 1:
+        _init_worker(None)  # type: ignore[arg-type]
+        for task_name, s, p, cfg in jobs:
+            clock = _SimClock(on_sim_time)
+            with Episode(task_name, s, cfg) as episode:
+                summary = record_episode(episode, p, on_sample=clock)
+            clock.close(summary.result.duration)
+            summaries.append(summary)
+            on_episode(summary)
+        return summaries
+    ctx = mp.get_context("spawn")  # each worker makes its own GL context
+    queue = ctx.Queue()
+    with ctx.Pool(workers, initializer=_init_worker, initargs=(queue,)) as pool:
+        pending = pool.imap_unordered(_work, jobs)
+        done = 0
+        while done < len(jobs):
+            try:
+                summary = pending.next(timeout=0.2)
+            except mp.TimeoutError:
+                summary = None
+            while not queue.empty():
+                on_sim_time(queue.get())
+            if summary is not None:
+                summaries.append(summary)
+                on_episode(summary)
+                done += 1
+        while not queue.empty():
+            on_sim_time(queue.get())
+    return sorted(summaries, key=lambda s: s.result.seed)
+
+
+class _SimClock:
+    """Reports simulated time in steps of about a third of a second."""
+
+    def __init__(self, report: Callable[[float], None]) -> None:
+        self.report, self.last = report, 0.0
+
+    def __call__(self, t: float) -> None:
+        if t - self.last >= 1.0 / 3.0:
+            self.report(t - self.last)
+            self.last = t
+
+    def close(self, end: float) -> None:
+        self.report(end - self.last)
+        self.last = end

@@ -1,0 +1,127 @@
+"""ROS 2 message definitions (full text, dependencies included) and the recorded topics.
+
+Writing them as text lets ``mcap-ros2-support`` serialise CDR without a ROS installation, and
+lets Foxglove, Rerun and ROS 2 tools decode the files.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import StrEnum
+
+_SEP = "=" * 80
+
+_TIME = "int32 sec\nuint32 nanosec"
+_HEADER = "builtin_interfaces/Time stamp\nstring frame_id"
+_VECTOR3 = "float64 x\nfloat64 y\nfloat64 z"
+_POINT = "float64 x\nfloat64 y\nfloat64 z"
+_QUATERNION = "float64 x\nfloat64 y\nfloat64 z\nfloat64 w"
+
+
+def _with_deps(main: str, *deps: tuple[str, str]) -> str:
+    parts = [main]
+    for name, text in deps:
+        parts.append(f"{_SEP}\nMSG: {name}\n{text}")
+    return "\n".join(parts)
+
+
+_HEADER_DEPS = (("std_msgs/Header", _HEADER), ("builtin_interfaces/Time", _TIME))
+
+
+class Ros2Type(StrEnum):
+    COMPRESSED_IMAGE = "sensor_msgs/msg/CompressedImage"
+    JOINT_STATE = "sensor_msgs/msg/JointState"
+    POSE_STAMPED = "geometry_msgs/msg/PoseStamped"
+    WRENCH_STAMPED = "geometry_msgs/msg/WrenchStamped"
+
+
+MSGDEFS: dict[Ros2Type, str] = {
+    Ros2Type.COMPRESSED_IMAGE: _with_deps(
+        "std_msgs/Header header\nstring format\nuint8[] data", *_HEADER_DEPS
+    ),
+    Ros2Type.JOINT_STATE: _with_deps(
+        "std_msgs/Header header\nstring[] name\nfloat64[] position\nfloat64[] velocity\n"
+        "float64[] effort",
+        *_HEADER_DEPS,
+    ),
+    Ros2Type.POSE_STAMPED: _with_deps(
+        "std_msgs/Header header\ngeometry_msgs/Pose pose",
+        *_HEADER_DEPS,
+        (
+            "geometry_msgs/Pose",
+            "geometry_msgs/Point position\ngeometry_msgs/Quaternion orientation",
+        ),
+        ("geometry_msgs/Point", _POINT),
+        ("geometry_msgs/Quaternion", _QUATERNION),
+    ),
+    Ros2Type.WRENCH_STAMPED: _with_deps(
+        "std_msgs/Header header\ngeometry_msgs/Wrench wrench",
+        *_HEADER_DEPS,
+        ("geometry_msgs/Wrench", "geometry_msgs/Vector3 force\ngeometry_msgs/Vector3 torque"),
+        ("geometry_msgs/Vector3", _VECTOR3),
+    ),
+}
+
+JSON_SCHEMA_NAME = "vtb/TaskProgress"
+PROGRESS_JSON_SCHEMA = (
+    '{"type": "object", "properties": {"phase": {"type": "string"}, '
+    '"contact": {"type": "boolean"}, "loose": {"type": "boolean"}, '
+    '"strict": {"type": "boolean"}, "cue": {"type": "number"}}}'
+)
+EVENT_SCHEMA_NAME = "vtb/Event"
+EVENT_JSON_SCHEMA = (
+    '{"type": "object", "properties": {"kind": {"type": "string"}, '
+    '"time": {"type": "number"}, "reason": {"type": "string"}}}'
+)
+
+
+class Topic(StrEnum):
+    LEFT_IMAGE = "/camera/left/image/compressed"
+    WRIST_IMAGE = "/camera/wrist/image/compressed"
+    JOINT_STATES = "/follower/joint_states"
+    JOINT_COMMAND = "/follower/joint_command"
+    POSE_DESIRED = "/follower/ee_pose/desired"
+    POSE_EXECUTED = "/follower/ee_pose/executed"
+    WRENCH_EXT = "/follower/wrench_ext"
+    TORQUE_EXT = "/follower/joint_torque_ext"
+    LEADER_JOINT_STATES = "/leader/joint_states"
+    LEADER_FEEDBACK = "/leader/feedback_torque"
+    LEADER_HAND_WRENCH = "/leader/hand_wrench"
+    CONTACT_WRENCH = "/sim/contact_wrench"
+    PROGRESS = "/task/progress"
+    EVENTS = "/follower/events"
+
+
+@dataclass(frozen=True)
+class TopicSpec:
+    topic: Topic
+    schema: str
+    """ROS 2 type name, or the JSON schema name."""
+    required: bool
+    """Every sample must carry it (the leader topics are absent when a policy drives)."""
+    per_sample: bool = True
+    """Written at every 30 Hz sample (events are written when they happen)."""
+
+
+TOPICS: tuple[TopicSpec, ...] = (
+    TopicSpec(Topic.LEFT_IMAGE, Ros2Type.COMPRESSED_IMAGE, False),
+    TopicSpec(Topic.WRIST_IMAGE, Ros2Type.COMPRESSED_IMAGE, False),
+    TopicSpec(Topic.JOINT_STATES, Ros2Type.JOINT_STATE, True),
+    TopicSpec(Topic.JOINT_COMMAND, Ros2Type.JOINT_STATE, True),
+    TopicSpec(Topic.POSE_DESIRED, Ros2Type.POSE_STAMPED, True),
+    TopicSpec(Topic.POSE_EXECUTED, Ros2Type.POSE_STAMPED, True),
+    TopicSpec(Topic.WRENCH_EXT, Ros2Type.WRENCH_STAMPED, True),
+    TopicSpec(Topic.TORQUE_EXT, Ros2Type.JOINT_STATE, True),
+    TopicSpec(Topic.LEADER_JOINT_STATES, Ros2Type.JOINT_STATE, False),
+    TopicSpec(Topic.LEADER_FEEDBACK, Ros2Type.JOINT_STATE, False),
+    TopicSpec(Topic.LEADER_HAND_WRENCH, Ros2Type.WRENCH_STAMPED, False),
+    TopicSpec(Topic.CONTACT_WRENCH, Ros2Type.WRENCH_STAMPED, True),
+    TopicSpec(Topic.PROGRESS, JSON_SCHEMA_NAME, True),
+    TopicSpec(Topic.EVENTS, EVENT_SCHEMA_NAME, False, per_sample=False),
+)
+SPEC_BY_TOPIC: dict[str, TopicSpec] = {spec.topic.value: spec for spec in TOPICS}
+
+BASE_FRAME = "panda_link0"
+"""frame_id of poses and wrenches: the robot base (the world origin here)."""
+TOOL_FRAME = "tool"
+"""frame_id of camera images and the tool point."""

@@ -1,0 +1,165 @@
+"""Crash-safe MCAP writer of one episode.
+
+The file is written as ``NAME.mcap.partial`` and renamed to ``NAME.mcap`` only by
+:meth:`EpisodeWriter.finish`, after the final ``episode`` metadata and the MCAP footer: a file
+that did not finish is never mistaken for a complete one. Every ``flush_period`` seconds of
+episode time the open chunk is closed and Python's buffer handed to the OS, so a process killed
+at any moment (even by SIGKILL) leaves everything up to about one second before the kill.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import IO, Any
+
+from mcap.well_known import MessageEncoding, SchemaEncoding
+from mcap.writer import CompressionType
+from mcap.writer import Writer as McapWriter
+from mcap_ros2._dynamic import serialize_dynamic
+
+from recorder.messages import sample_messages
+from recorder.metadata import FINAL_RECORD, START_RECORD, EpisodeHeader, EpisodeOutcome
+from recorder.ros2_types import (
+    EVENT_JSON_SCHEMA,
+    EVENT_SCHEMA_NAME,
+    JSON_SCHEMA_NAME,
+    MSGDEFS,
+    PROGRESS_JSON_SCHEMA,
+    TOPICS,
+    Ros2Type,
+    Topic,
+)
+from teleop.errors import OutputExistsError
+from teleop.sample import Sample
+
+PARTIAL_SUFFIX = ".partial"
+LIBRARY = "vt-bridge-studio recorder"
+
+
+def partial_path(path: Path) -> Path:
+    """Where ``path`` is written until it is complete."""
+    return path.with_name(path.name + PARTIAL_SUFFIX)
+
+
+class EpisodeWriter:
+    """Context manager: ``write`` samples, then ``finish`` with the outcome (safe twice).
+
+    Leaving the context without ``finish`` (an exception) closes the partial file as it is.
+    """
+
+    def __init__(
+        self,
+        path: str | Path,
+        header: EpisodeHeader,
+        *,
+        flush_period: float = 1.0,
+        jpeg_quality: int = 90,
+    ) -> None:
+        self.path = Path(path)
+        self.partial = partial_path(self.path)
+        for existing in (self.path, self.partial):
+            if existing.exists():
+                raise OutputExistsError(existing)
+        self.header = header
+        self.flush_period = flush_period
+        self.jpeg_quality = jpeg_quality
+        self.bytes_written = 0
+        self._next_flush = flush_period
+        self._file: IO[bytes] | None = open(self.partial, "xb")  # noqa: SIM115 - closed in finish
+        self._mcap = McapWriter(
+            self._file, chunk_size=4 * 1024 * 1024, compression=CompressionType.ZSTD
+        )
+        self._mcap.start(profile="ros2", library=LIBRARY)
+        self._channels: dict[Topic, int] = {}
+        self._encoders: dict[Topic, Any] = {}
+        schema_ids: dict[str, int] = {}
+        for spec in TOPICS:
+            if spec.schema not in schema_ids:
+                schema_ids[spec.schema] = self._register_schema(spec.schema)
+            ros = spec.schema in set(Ros2Type)
+            self._channels[spec.topic] = self._mcap.register_channel(
+                topic=spec.topic.value,
+                message_encoding=MessageEncoding.CDR if ros else MessageEncoding.JSON,
+                schema_id=schema_ids[spec.schema],
+            )
+            if ros:
+                self._encoders[spec.topic] = self._encoder(spec.schema)
+        self._mcap.add_metadata(START_RECORD, header.to_record())
+        self._mcap.flush()
+
+    def _register_schema(self, name: str) -> int:
+        if name == JSON_SCHEMA_NAME:
+            return self._mcap.register_schema(
+                name, SchemaEncoding.JSONSchema, PROGRESS_JSON_SCHEMA.encode()
+            )
+        if name == EVENT_SCHEMA_NAME:
+            return self._mcap.register_schema(
+                name, SchemaEncoding.JSONSchema, EVENT_JSON_SCHEMA.encode()
+            )
+        return self._mcap.register_schema(
+            name, SchemaEncoding.ROS2, MSGDEFS[Ros2Type(name)].encode()
+        )
+
+    _encoder_cache: dict[str, Any] = {}
+
+    @classmethod
+    def _encoder(cls, name: str) -> Any:
+        if name not in cls._encoder_cache:
+            cls._encoder_cache[name] = serialize_dynamic(name, MSGDEFS[Ros2Type(name)])[name]
+        return cls._encoder_cache[name]
+
+    def __enter__(self) -> EpisodeWriter:
+        return self
+
+    def __exit__(self, exc_type: object, *exc: object) -> None:
+        if exc_type is not None:
+            self.abort()
+
+    def _add(self, topic: Topic, payload: Any, log_time: int) -> None:
+        encoder = self._encoders.get(topic)
+        data = encoder(payload) if encoder is not None else payload
+        self.bytes_written += len(data)
+        self._mcap.add_message(
+            self._channels[topic], log_time=log_time, publish_time=log_time, data=data, sequence=0
+        )
+
+    def write(self, sample: Sample) -> None:
+        """Write every channel of one sample at one log time (ns of episode time)."""
+        if self._file is None:
+            raise RuntimeError(f"{self.path}: writer is closed")
+        log_time = int(round(sample.time * 1e9))
+        for topic, payload in sample_messages(sample, self.jpeg_quality):
+            self._add(topic, payload, log_time)
+        if sample.time >= self._next_flush:
+            self._mcap.flush()
+            self._next_flush += self.flush_period
+
+    def event(self, time: float, kind: str, reason: str) -> None:
+        """Record a discrete event (the safety reflex) and flush it at once."""
+        payload = json.dumps({"kind": kind, "time": time, "reason": reason}).encode()
+        self._add(Topic.EVENTS, payload, int(round(time * 1e9)))
+        self._mcap.flush()
+
+    def finish(self, outcome: EpisodeOutcome) -> Path:
+        """Write the outcome and the footer, then move the file to its final name."""
+        if self._file is None:
+            return self.path
+        record = {**self.header.to_record(), **outcome.to_record(), "complete": "true"}
+        self._mcap.flush()  # all data before the final record: a cut cannot keep it without them
+        self._mcap.add_metadata(FINAL_RECORD, record)
+        self._mcap.finish()
+        self._file.close()
+        self._file = None
+        self.partial.rename(self.path)
+        return self.path
+
+    def abort(self) -> None:
+        """Close the partial file as it is; it stays marked incomplete by its name."""
+        if self._file is None:
+            return
+        try:
+            self._mcap.flush()
+        finally:
+            self._file.close()
+            self._file = None
