@@ -11,7 +11,8 @@ from vtb.cli import build_parser, main
 def test_every_subcommand_has_help(capsys: pytest.CaptureFixture[str]) -> None:
     parser = build_parser()
     commands = parser._subparsers._group_actions[0].choices  # type: ignore[union-attr]
-    assert {"demo", "tasks", "teleop", "record", "verify", "recover"} <= set(commands)
+    expected = {"demo", "tasks", "teleop", "record", "verify", "recover", "view", "plot"}
+    assert expected <= set(commands)
     for name in commands:
         with pytest.raises(SystemExit) as info:
             main([name, "--help"])

@@ -1,0 +1,1 @@
+"""Inspect episodes: Rerun views and static matplotlib figures of the z-axis interaction profile."""

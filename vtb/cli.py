@@ -9,6 +9,7 @@ import teleop  # noqa: F401  (sets the headless GL backend before mujoco loads)
 from recorder import cli as recorder_cli
 from teleop import cli as teleop_cli
 from teleop.errors import VtbError
+from viewer import cli as viewer_cli
 from vtb import demo
 
 
@@ -20,6 +21,7 @@ def build_parser() -> argparse.ArgumentParser:
     demo.register(sub)
     teleop_cli.register(sub)
     recorder_cli.register(sub)
+    viewer_cli.register(sub)
     return parser
 
 

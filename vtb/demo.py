@@ -16,6 +16,9 @@ from teleop.cli import describe
 from teleop.errors import OutputExistsError
 from teleop.session import Episode
 from teleop.tasks.registry import DEFAULT_TASK, TASKS
+from viewer.plot import plot_profiles
+from viewer.profiles import z_profile
+from viewer.view import save_view
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:
@@ -59,8 +62,14 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     )
     for name, frames in recorded.images.items():
         (work / f"{name}_at_peak_offset.jpg").write_bytes(frames[k])
+    plot_profiles([z_profile(recorded)], work / "z_profile.png")
+    save_view([recorded], work / f"{mcap_path.stem}.rrd")
     work.rename(out)
-    print(f"wrote {out / mcap_path.name} and the camera frames at the peak offset to {out}/")
+    print(
+        f"wrote {out}/: {mcap_path.name}, {mcap_path.stem}.rrd, z_profile.png and the camera "
+        f"frames at the peak offset"
+    )
+    print(f"open the episode in Rerun with: uv run rerun {out / (mcap_path.stem + '.rrd')}")
     return 0
 
 

@@ -1,0 +1,74 @@
+"""Command-line subcommands of the viewer: ``vtb view`` and ``vtb plot``."""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+from recorder.reader import episode_files
+from teleop.errors import ConfigError
+from viewer.plot import plot_profiles
+from viewer.profiles import z_profile
+from viewer.view import ViewMode, default_mode, live_view, load_episodes, save_view
+
+
+def _cmd_view(args: argparse.Namespace) -> int:
+    if args.dataset is not None:
+        raise ConfigError("--dataset views need the LeRobot export, which is not built yet")
+    if not args.episodes:
+        raise ConfigError("give one or more EPISODE.mcap files (or --dataset ROOT)")
+    episodes = load_episodes(episode_files(args.episodes))
+    mode = (
+        ViewMode.SAVE
+        if args.save
+        else ViewMode.SERVE
+        if args.serve
+        else ViewMode.SPAWN
+        if args.spawn
+        else default_mode()
+    )
+    if mode is ViewMode.SAVE:
+        out = Path(args.save or f"{episodes[0].episode_id}.rrd")
+        start = time.perf_counter()
+        save_view(episodes, out)
+        print(
+            f"wrote {out} ({len(episodes)} episode(s)) in {time.perf_counter() - start:.2f} s; "
+            f"open it with: uv run rerun {out}"
+        )
+        return 0
+    live_view(episodes, mode)
+    if mode is ViewMode.SERVE:
+        print("serving over gRPC; connect a viewer with `uv run rerun --connect`; Ctrl-C stops")
+        while True:
+            time.sleep(1.0)
+    return 0
+
+
+def _cmd_plot(args: argparse.Namespace) -> int:
+    episodes = load_episodes(episode_files(args.episodes))
+    out = plot_profiles([z_profile(e) for e in episodes], Path(args.out), args.title)
+    print(f"wrote {out}")
+    return 0
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "view",
+        help="open episodes in Rerun (z force, desired vs executed z, cameras, poses)",
+        description="Without --save/--serve/--spawn it spawns a viewer when a display is "
+        "present and saves EPISODE_ID.rrd otherwise.",
+    )
+    p.add_argument("episodes", nargs="*", help="MCAP files or folders; several overlay")
+    mode = p.add_mutually_exclusive_group()
+    mode.add_argument("--save", metavar="OUT.rrd", help="write an .rrd file (headless)")
+    mode.add_argument("--serve", action="store_true", help="serve over gRPC for a viewer")
+    mode.add_argument("--spawn", action="store_true", help="spawn the Rerun viewer")
+    p.add_argument("--dataset", metavar="ROOT", help="a LeRobot dataset root (not yet built)")
+    p.add_argument("--episode", type=int, default=0, help="episode index with --dataset")
+    p.set_defaults(func=_cmd_view)
+    p = sub.add_parser("plot", help="draw the z-axis interaction profiles to a PNG")
+    p.add_argument("episodes", nargs="+", help="MCAP files or folders; several overlay")
+    p.add_argument("--out", required=True, help="PNG file; must not exist")
+    p.add_argument("--title", default="", help="figure title")
+    p.set_defaults(func=_cmd_plot)
