@@ -27,8 +27,11 @@ GAP_FACTOR = 1.5
 """A step longer than this many sample periods is a gap."""
 
 
-def _decode_all(path: Path, contents: McapContents) -> dict[str, list[tuple[int, object]]]:
-    """Decoded messages per topic, in file order, as (log_time ns, message)."""
+def _decode_all(
+    path: Path, contents: McapContents, skip: frozenset[str] = frozenset()
+) -> dict[str, list[tuple[int, object]]]:
+    """Decoded messages per topic, in file order, as (log_time ns, message); topics in ``skip``
+    keep their log times only (the payload is None)."""
     factory = DecoderFactory()
     decoders = {}
     by_topic: dict[str, list[tuple[int, object]]] = defaultdict(list)
@@ -36,6 +39,9 @@ def _decode_all(path: Path, contents: McapContents) -> dict[str, list[tuple[int,
         channel = contents.channels.get(message.channel_id)
         if channel is None:
             raise InputFileError(path, f"message on unknown channel id {message.channel_id}")
+        if channel.topic in skip:
+            by_topic[channel.topic].append((message.log_time, None))
+            continue
         if channel.message_encoding == "json":
             try:
                 by_topic[channel.topic].append((message.log_time, json.loads(message.data)))
@@ -172,7 +178,8 @@ def read_episode(path: str | Path, *, images: bool = True) -> RecordedEpisode:
     )
     leader = any(c.topic == Topic.LEADER_JOINT_STATES.value for c in contents.channels.values())
     _check_channels(path, contents)
-    by_topic = _decode_all(path, contents)
+    image_topics = frozenset({Topic.LEFT_IMAGE.value, Topic.WRIST_IMAGE.value})
+    by_topic = _decode_all(path, contents, frozenset() if images else image_topics)
     grid = _grid(path, by_topic, complete)
 
     def rows(topic: Topic):

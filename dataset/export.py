@@ -1,0 +1,182 @@
+"""MCAP recordings -> a LeRobot v3.0 dataset, with lerobot's own writer; atomic, incremental.
+
+A new dataset is built in a temporary folder beside ROOT and moved into place only after
+``finalize``; appending copies ROOT there first. An interrupted export leaves ROOT as it was.
+Corrupt files are skipped with a message; incomplete or failed episodes too, unless asked for.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from tqdm import tqdm
+
+from dataset.features import (
+    CAMERAS,
+    FPS,
+    ROBOT_TYPE,
+    decode_jpeg,
+    episode_frames,
+    image_key,
+    lerobot_features,
+)
+from dataset.sources import SourceEntry, read_sources, write_sources
+from recorder.reader import episode_files, read_episode
+from recorder.recorded_episode import RecordedEpisode
+from teleop.errors import ConfigError, InputFileError, VtbError
+
+Codec = str
+CODECS = ("h264", "libsvtav1")
+
+
+@dataclass
+class ExportReport:
+    root: Path
+    added: list[str] = field(default_factory=list)
+    skipped: list[str] = field(default_factory=list)
+    """One line per file left out, with the reason."""
+    frames: int = 0
+
+
+def _image_size(episode: RecordedEpisode) -> tuple[int, int]:
+    if set(episode.images) != set(CAMERAS):
+        raise InputFileError(
+            episode.path, f"needs both cameras {CAMERAS}, has {sorted(episode.images)}"
+        )
+    h, w = decode_jpeg(episode.images["left"][0]).shape[:2]
+    return h, w
+
+
+def _plan(files: list[Path], known: set[str], include_incomplete: bool, log) -> list[Path]:
+    chosen: list[Path] = []
+    for path in files:
+        try:
+            ep = read_episode(path, images=False)
+        except InputFileError as exc:
+            log(f"skip {exc}")
+            continue
+        if ep.episode_id in known:
+            log(f"skip {path}: episode {ep.episode_id} is already in the dataset")
+            continue
+        if not include_incomplete:
+            if not ep.complete:
+                log(f"skip {path}: incomplete recording (use --include-incomplete)")
+                continue
+            if not (ep.outcome and ep.outcome.success_strict):
+                log(f"skip {path}: failed episode, no strict success (use --include-incomplete)")
+                continue
+        known.add(ep.episode_id)
+        chosen.append(path)
+    return chosen
+
+
+def export(
+    inputs: list[str | Path],
+    root: str | Path,
+    *,
+    repo_id: str = "local/vtb",
+    codec: Codec = "h264",
+    include_incomplete: bool = False,
+    log: Callable[[str], None] = print,
+    progress: bool = True,
+) -> ExportReport:
+    """Convert recordings into ``root`` (created or appended to); see the module doc."""
+    from lerobot.configs.video import RGBEncoderConfig
+    from lerobot.datasets.lerobot_dataset import LeRobotDataset
+
+    if codec not in CODECS:
+        raise ConfigError(f"unknown codec {codec!r}; known: {', '.join(CODECS)}")
+    root = Path(root)
+    if root.exists() and not (root / "meta/info.json").exists():
+        raise InputFileError(root, "exists but is not a LeRobot dataset")
+    existing = read_sources(root) if root.exists() else []
+    report = ExportReport(root)
+
+    def skip(line: str) -> None:
+        report.skipped.append(line)
+        log(line)
+
+    files = episode_files(inputs)
+    chosen = _plan(files, {e.episode_id for e in existing}, include_incomplete, skip)
+    if not chosen:
+        if existing and files:
+            log(f"{root}: nothing new to add ({len(existing)} episodes already there)")
+            return report
+        raise VtbError(f"no episodes to export from {', '.join(map(str, inputs))}")
+    for stale in root.parent.glob(f".{root.name}.export-*"):
+        shutil.rmtree(stale, ignore_errors=True)
+    tmp = root.parent / f".{root.name}.export-{os.getpid()}"
+    encoder = RGBEncoderConfig(vcodec=codec)
+    ds = None
+    try:
+        if existing:
+            shutil.copytree(root, tmp)
+            ds = LeRobotDataset.resume(repo_id, root=tmp, rgb_encoder=encoder, video_backend="pyav")
+            size = tuple(ds.meta.features[image_key("left")]["shape"][:2])
+        else:
+            first = read_episode(chosen[0])
+            size = _image_size(first)
+            ds = LeRobotDataset.create(
+                repo_id,
+                FPS,
+                lerobot_features(*size),
+                root=tmp,
+                robot_type=ROBOT_TYPE,
+                use_videos=True,
+                rgb_encoder=encoder,
+                video_backend="pyav",
+            )
+        entries = list(existing)
+        index = len(existing)
+        bar = tqdm(total=len(chosen), desc="export", unit="ep", disable=not progress)
+        for path in chosen:
+            ep = read_episode(path)
+            if _image_size(ep) != size:
+                skip(f"skip {path}: camera size {_image_size(ep)} differs from {size}")
+                continue
+            frames = episode_frames(ep)
+            for i in range(len(ep)):
+                frame = frames.frame(i)
+                for cam in CAMERAS:
+                    frame[image_key(cam)] = decode_jpeg(ep.images[cam][i])
+                frame["task"] = frames.task
+                ds.add_frame(frame)
+            ds.save_episode()
+            entries.append(
+                SourceEntry(
+                    index,
+                    ep.episode_id,
+                    str(path),
+                    ep.complete,
+                    ep.outcome.success_strict if ep.outcome else None,
+                )
+            )
+            index += 1
+            report.added.append(ep.episode_id)
+            report.frames += len(ep)
+            bar.update(1)
+        bar.close()
+        ds.finalize()
+        write_sources(tmp, entries)
+        if root.exists():
+            old = root.parent / f".{root.name}.old-{os.getpid()}"
+            root.rename(old)
+            tmp.rename(root)
+            shutil.rmtree(old)
+        else:
+            tmp.rename(root)
+    finally:
+        if tmp.exists():
+            if ds is not None:
+                # Close lerobot's writer first: its finaliser would otherwise write into the
+                # folder after it is removed.
+                try:
+                    ds.finalize()
+                except Exception:  # noqa: BLE001, S110 - the folder is discarded anyway
+                    pass
+            shutil.rmtree(tmp, ignore_errors=True)
+    return report
