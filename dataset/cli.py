@@ -5,7 +5,11 @@ from __future__ import annotations
 import argparse
 import sys
 
+from dataset.action_space import Space, Target
+from dataset.backbones.registry import BACKBONE_KINDS, make_backbone
 from dataset.export import CODECS, export
+from dataset.residual_config import ResidualConfig
+from dataset.residuals import build_residuals
 
 
 def _cmd_export(args: argparse.Namespace) -> int:
@@ -21,6 +25,33 @@ def _cmd_export(args: argparse.Namespace) -> int:
     print(
         f"{report.root}: added {len(report.added)} episodes ({report.frames} frames), "
         f"skipped {len(report.skipped)} files"
+    )
+    return 0
+
+
+def _cmd_residuals(args: argparse.Namespace) -> int:
+    config = ResidualConfig(
+        target=Target(args.target),
+        space=Space(args.space),
+        window=args.window,
+        horizon=args.horizon,
+        stride=args.stride,
+        latency=args.latency,
+    )
+    backbone = make_backbone(args.backbone)
+    manifest = build_residuals(
+        args.root,
+        backbone,
+        args.out,
+        config,
+        repo_id=args.repo_id,
+        progress=not args.quiet,
+        log=lambda line: None,
+    )
+    counts = manifest["counts"]
+    print(
+        f"{args.out}: {counts['samples']} samples ({counts['contact_samples']} in contact) "
+        f"from {counts['episodes']} episodes, backbone {manifest['backbone']}"
     )
     return 0
 
@@ -45,3 +76,29 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_cmd_export)
+    p = sub.add_parser(
+        "residuals",
+        help="run a frozen backbone over an exported dataset and store residual "
+        "targets for the adapter",
+        description="A chunk predicted from the observation at frame t has step k at frame "
+        "t + latency + k; its target is a_target - a_k there, zero off contact (estimated force "
+        "above 3 N starts contact, below 1.5 N ends it). Force windows end at the sample's frame "
+        "and repeat the first reading before the episode start.",
+    )
+    p.add_argument("root", help="LeRobot dataset made by vtb export")
+    p.add_argument(
+        "--backbone",
+        required=True,
+        help=f"KIND:ARG, kinds: {', '.join(BACKBONE_KINDS.names())} "
+        "(lerobot:PATH to a policy checkpoint, hold:H holds the state)",
+    )
+    p.add_argument("--out", required=True, help="residual dataset folder; must not exist")
+    p.add_argument("--target", choices=[t.value for t in Target], default="desired")
+    p.add_argument("--space", choices=[s.value for s in Space], default="joint")
+    p.add_argument("--window", type=int, default=50, help="force readings per window")
+    p.add_argument("--horizon", type=int, default=50, help="chunk length H")
+    p.add_argument("--stride", type=int, default=1, help="frames between chunk starts")
+    p.add_argument("--latency", type=int, default=0, help="frames of inference latency")
+    p.add_argument("--repo-id", default="local/vtb")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=_cmd_residuals)

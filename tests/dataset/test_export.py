@@ -14,16 +14,6 @@ from dataset.sources import read_sources
 from recorder.reader import read_episode
 from teleop.errors import VtbError
 
-from ..recorder.helpers import record_short
-
-
-@pytest.fixture(scope="module")
-def recordings(tmp_path_factory) -> Path:
-    folder = tmp_path_factory.mktemp("mcaps")
-    for seed in (1, 2, 3):
-        record_short(folder / f"pump_bottle_{seed:06d}.mcap", seed=seed)
-    return folder
-
 
 def _export(inputs, root, **kw):
     return export(
@@ -35,13 +25,6 @@ def _load(root: Path, **kw):
     from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
     return LeRobotDataset("local/vtb", root=root, video_backend="pyav", **kw)
-
-
-@pytest.fixture(scope="module")
-def exported(recordings, tmp_path_factory) -> Path:
-    root = tmp_path_factory.mktemp("ds") / "root"
-    _export([recordings / "pump_bottle_000001.mcap", recordings / "pump_bottle_000002.mcap"], root)
-    return root
 
 
 def test_features_have_names_and_frames_match_the_mcap(exported, recordings) -> None:
@@ -86,7 +69,7 @@ def test_action_chunks_and_lerobot_training(exported) -> None:
     from lerobot.utils.feature_utils import dataset_to_policy_features
 
     ds = _load(exported, delta_timestamps={ACTION: [i / 30 for i in range(50)]})
-    item = ds[len(ds) // 2 + 30]
+    item = ds[int(ds.meta.episodes[0]["dataset_to_index"]) - 10]
     assert item[ACTION].shape == (50, 8) and item["action_is_pad"].shape == (50,)
     assert item["action_is_pad"].any()  # the chunk runs past the end of the short episode
     meta = LeRobotDatasetMetadata("local/vtb", root=exported)

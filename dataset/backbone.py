@@ -1,0 +1,34 @@
+"""The backbone protocol: an observation goes in, an action chunk (H, dim) comes out.
+
+An observation is one LeRobot frame: feature key -> numpy array (images as (3, H, W) float in
+[0, 1], as LeRobot returns them), plus ``"task"``, the instruction.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+
+import numpy as np
+
+Observation = dict[str, np.ndarray | str]
+
+
+class Backbone(ABC):
+    """A frozen policy that predicts action chunks."""
+
+    horizon: int
+    """H, the number of actions in a chunk."""
+
+    @property
+    @abstractmethod
+    def id(self) -> str:
+        """Identifies the backbone and its weights in manifests."""
+
+    @property
+    @abstractmethod
+    def input_keys(self) -> frozenset[str]:
+        """The observation features it reads (never forces, torques or hidden parameters)."""
+
+    @abstractmethod
+    def predict_chunk(self, observation: Observation) -> np.ndarray:
+        """The next H actions, (H, action_dim), in the dataset's action space."""

@@ -1,0 +1,1 @@
+"""Backbone implementations and the registry of backbone specs (``KIND:ARGUMENT``)."""

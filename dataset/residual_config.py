@@ -1,0 +1,34 @@
+"""Settings of a residual-target dataset."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from dataset.action_space import Space, Target
+from dataset.contact import ContactDetector
+from teleop.errors import ConfigError
+
+
+@dataclass(frozen=True)
+class ResidualConfig:
+    """Alignment convention: a chunk predicted from the observation at frame t has its step k
+    executed at frame t + latency + k, so its target is a_target[t + latency + k] - a_k."""
+
+    target: Target = Target.DESIRED
+    space: Space = Space.JOINT
+    window: int = 50
+    """n, force readings per window, ending at the sample's frame (inclusive)."""
+    horizon: int = 50
+    """H, actions per chunk (the backbone must predict at least this many)."""
+    stride: int = 1
+    """Frames between chunk starts."""
+    latency: int = 0
+    """Frames of simulated backbone inference latency between observation and step 0."""
+    contact: ContactDetector = field(default_factory=ContactDetector)
+
+    def __post_init__(self) -> None:
+        for name in ("window", "horizon", "stride"):
+            if getattr(self, name) < 1:
+                raise ConfigError(f"--{name} must be at least 1, got {getattr(self, name)}")
+        if self.latency < 0:
+            raise ConfigError(f"--latency must be at least 0, got {self.latency}")

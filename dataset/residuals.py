@@ -1,0 +1,221 @@
+"""Build a residual-target dataset from an exported LeRobot dataset and a frozen backbone."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+from collections.abc import Callable
+from dataclasses import asdict
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+from dataset.action_space import (
+    CARTESIAN_NAMES,
+    JOINT_NAMES,
+    ChunkKinematics,
+    Space,
+    Target,
+    pose_to_vector,
+)
+from dataset.backbone import Backbone
+from dataset.features import ACTION, EE_POSE, EE_POSE_DESIRED, EFFORT, STATE, WRENCH
+from dataset.residual_config import ResidualConfig
+from dataset.residual_store import MANIFEST, STATS, ResidualEpisode
+from dataset.sources import read_sources
+from teleop.errors import ConfigError, InputFileError, OutputExistsError
+from teleop.tasks.registry import TASKS
+
+
+def _columns(ds, start: int, stop: int, keys) -> dict[str, np.ndarray]:
+    rows = ds.hf_dataset.select(range(start, stop)).with_format("numpy")
+    return {k: np.asarray(rows[k], dtype=float) for k in keys}
+
+
+ARRAY_KEYS = (STATE, ACTION, WRENCH, EFFORT, EE_POSE, EE_POSE_DESIRED)
+
+
+def _observations(ds, start: int, stop: int, keys: frozenset[str]) -> list[dict]:
+    """Per-frame observations with the backbone's keys (videos decoded only if it reads them)."""
+    missing = sorted(k for k in keys if k not in ds.meta.features)
+    if missing:
+        raise ConfigError(f"the backbone reads features the dataset lacks: {', '.join(missing)}")
+    visual = sorted(k for k in keys if k.startswith("observation.images."))
+    columns = _columns(ds, start, stop, sorted(keys - set(visual)))
+    task_index = ds.hf_dataset.select(range(start, stop)).with_format("numpy")["task_index"]
+    tasks = ds.meta.tasks.index
+    out = []
+    for f in range(stop - start):
+        obs: dict = {k: v[f] for k, v in columns.items()}
+        obs["task"] = str(tasks[int(task_index[f])])
+        if visual:
+            item = ds[start + f]
+            obs.update({k: item[k].numpy() for k in visual})
+        out.append(obs)
+    return out
+
+
+def _targets_series(arrays, config: ResidualConfig, home) -> np.ndarray:
+    action = arrays[ACTION]
+    if config.space is Space.JOINT:
+        if config.target is Target.DESIRED:
+            return action
+        return np.column_stack([arrays[STATE][:, :7], action[:, 7]])
+    pose = arrays[EE_POSE_DESIRED] if config.target is Target.DESIRED else arrays[EE_POSE]
+    return np.column_stack([pose_to_vector(pose, home), action[:, 7]])
+
+
+def build_episode(
+    backbone: Backbone,
+    observations: list[dict],
+    arrays: dict[str, np.ndarray],
+    config: ResidualConfig,
+    kinematics: ChunkKinematics | None,
+) -> ResidualEpisode:
+    """Chunks, targets and forces of one episode (see ``ResidualConfig`` for alignment)."""
+    n = len(observations)
+    h = config.horizon
+    home = kinematics.home if kinematics is not None else None
+    target = _targets_series(arrays, config, home)
+    contact = config.contact(arrays[WRENCH])
+    forces = arrays[EFFORT] if config.space is Space.JOINT else arrays[WRENCH]
+    starts = np.arange(0, n, config.stride)
+    chunks = np.zeros((len(starts), h, target.shape[1]))
+    targets = np.full_like(chunks, np.nan)
+    for c, t in enumerate(starts):
+        chunk = np.asarray(backbone.predict_chunk(observations[t]), dtype=float)
+        if chunk.ndim != 2 or chunk.shape[0] < h or chunk.shape[1] != 8:
+            raise ConfigError(
+                f"backbone {backbone.id} gave a chunk of shape {chunk.shape}, "
+                f"expected ({h} or more, 8)"
+            )
+        chunk = chunk[:h]
+        if kinematics is not None:
+            chunk = kinematics.joint_to_cartesian(chunk)
+        chunks[c] = chunk
+        frames = t + config.latency + np.arange(h)
+        ok = frames < n
+        f = frames[ok]
+        targets[c, ok] = np.where(contact[f, None], target[f] - chunk[ok], 0.0)
+    return ResidualEpisode(chunks, starts + config.latency, targets, forces, contact)
+
+
+def _stats(episodes: list[ResidualEpisode]) -> dict:
+    chunks = np.concatenate([e.chunks.reshape(-1, e.chunks.shape[-1]) for e in episodes])
+    forces = np.concatenate([e.forces for e in episodes])
+    valid = np.concatenate([e.targets[np.isfinite(e.targets[..., 0])] for e in episodes])
+    in_contact = np.concatenate(
+        [
+            e.contact[
+                np.clip(e.start[:, None] + np.arange(e.targets.shape[1]), 0, len(e.contact) - 1)
+            ][np.isfinite(e.targets[..., 0])]
+            for e in episodes
+        ]
+    )
+    contact_targets = valid[in_contact] if in_contact.any() else np.zeros((1, valid.shape[1]))
+
+    def describe(x: np.ndarray) -> dict:
+        return {
+            "mean": x.mean(0).tolist(),
+            "std": np.maximum(x.std(0), 1e-8).tolist(),
+            "min": x.min(0).tolist(),
+            "max": x.max(0).tolist(),
+        }
+
+    return {
+        "chunk": describe(chunks),
+        "forces": describe(forces),
+        "target_contact": describe(contact_targets),
+        "target_abs_p99_contact": np.percentile(np.abs(contact_targets), 99, axis=0).tolist(),
+        "samples": int(len(valid)),
+        "contact_samples": int(in_contact.sum()),
+    }
+
+
+def build_residuals(
+    root: str | Path,
+    backbone: Backbone,
+    out: str | Path,
+    config: ResidualConfig,
+    *,
+    repo_id: str = "local/vtb",
+    progress: bool = True,
+    log: Callable[[str], None] = print,
+) -> dict:
+    """Write the residual dataset of every episode in ``root``; returns the manifest."""
+    from lerobot.datasets.lerobot_dataset import LeRobotDataset
+
+    root, out = Path(root), Path(out)
+    if out.exists():
+        raise OutputExistsError(out)
+    if not (root / "meta/info.json").exists():
+        raise InputFileError(root, "not a LeRobot dataset (no meta/info.json)")
+    if backbone.horizon < config.horizon:
+        raise ConfigError(
+            f"backbone {backbone.id} predicts {backbone.horizon} steps, "
+            f"--horizon asks for {config.horizon}"
+        )
+    ds = LeRobotDataset(repo_id, root=root, video_backend="pyav")
+    sources = read_sources(root)
+    tasks = sorted({s.episode_id.rsplit("_", 1)[0] for s in sources}) or ["pump_bottle"]
+    kinematics = None
+    if config.space is Space.CARTESIAN:
+        if len(tasks) != 1:
+            raise ConfigError(f"Cartesian residuals need one task per dataset, got {tasks}")
+        kinematics = ChunkKinematics(TASKS.create(tasks[0]).tool)
+    tmp = out.with_name(f".{out.name}.tmp-{os.getpid()}")
+    (tmp / "episodes").mkdir(parents=True)
+    try:
+        episodes = []
+        bounds = ds.meta.episodes
+        bar = tqdm(total=ds.meta.total_episodes, desc="residuals", unit="ep", disable=not progress)
+        for i in range(ds.meta.total_episodes):
+            start, stop = int(bounds[i]["dataset_from_index"]), int(bounds[i]["dataset_to_index"])
+            arrays = _columns(ds, start, stop, ARRAY_KEYS)
+            observations = _observations(ds, start, stop, backbone.input_keys)
+            episode = build_episode(backbone, observations, arrays, config, kinematics)
+            episode.save(tmp / "episodes" / f"{i:06d}.npz")
+            episodes.append(episode)
+            bar.update(1)
+        bar.close()
+        stats = _stats(episodes)
+        manifest = {
+            "backbone": backbone.id,
+            "target": config.target.value,
+            "space": config.space.value,
+            "source": {
+                "root": str(root.resolve()),
+                "repo_id": repo_id,
+                "episodes": [s.episode_id for s in sources],
+            },
+            "tasks": tasks,
+            "counts": {
+                "episodes": len(episodes),
+                "chunks": int(sum(len(e.chunks) for e in episodes)),
+                "samples": stats["samples"],
+                "contact_samples": stats["contact_samples"],
+            },
+            "action_names": JOINT_NAMES if config.space is Space.JOINT else CARTESIAN_NAMES,
+            "force_names": (
+                ds.meta.features[EFFORT]["names"]
+                if config.space is Space.JOINT
+                else ds.meta.features[WRENCH]["names"]
+            ),
+            "config": {
+                **asdict(config),
+                "target": config.target.value,
+                "space": config.space.value,
+            },
+            "alignment": "chunk from the observation at frame t; step k is frame t + latency + k",
+            "window_padding": "before the first frame, the first reading is repeated",
+        }
+        (tmp / MANIFEST).write_text(json.dumps(manifest, indent=1))
+        (tmp / STATS).write_text(json.dumps(stats, indent=1))
+        tmp.rename(out)
+        log(f"{out}: {manifest['counts']}")
+        return manifest
+    finally:
+        if tmp.exists():
+            shutil.rmtree(tmp, ignore_errors=True)

@@ -1,0 +1,71 @@
+"""Backbones: a small lerobot policy saved locally, loaded through ``lerobot:PATH``."""
+
+import numpy as np
+import pytest
+import torch
+
+from dataset.backbones.registry import BACKBONE_KINDS, make_backbone
+from dataset.features import ENV_STATE, STATE
+from teleop.errors import InputFileError, UnknownNameError
+
+
+@pytest.fixture(scope="module")
+def saved_policy(exported, tmp_path_factory):
+    from lerobot.datasets.lerobot_dataset import LeRobotDatasetMetadata
+    from lerobot.policies.act.configuration_act import ACTConfig
+    from lerobot.policies.factory import make_policy, make_pre_post_processors
+    from lerobot.utils.feature_utils import dataset_to_policy_features
+
+    meta = LeRobotDatasetMetadata("local/vtb", root=exported)
+    feats = dataset_to_policy_features(meta.features)
+    cfg = ACTConfig(
+        chunk_size=50,
+        n_action_steps=50,
+        dim_model=32,
+        n_heads=2,
+        dim_feedforward=64,
+        n_encoder_layers=1,
+        n_decoder_layers=1,
+        use_vae=False,
+        pretrained_backbone_weights=None,
+        device="cpu",
+        push_to_hub=False,
+    )
+    cfg.input_features = {k: feats[k] for k in (STATE, ENV_STATE)}
+    torch.manual_seed(0)
+    policy = make_policy(cfg, ds_meta=meta)
+    pre, post = make_pre_post_processors(cfg, dataset_stats=meta.stats)
+    folder = tmp_path_factory.mktemp("policy")
+    policy.save_pretrained(folder)
+    pre.save_pretrained(folder)
+    post.save_pretrained(folder)
+    return folder, policy, pre, post
+
+
+def test_lerobot_backbone_matches_the_policy(saved_policy) -> None:
+    folder, policy, pre, post = saved_policy
+    backbone = make_backbone(f"lerobot:{folder}")
+    assert backbone.horizon == 50 and backbone.input_keys == {STATE, ENV_STATE}
+    obs = {STATE: np.linspace(-1, 1, 8), ENV_STATE: np.array([0.5, 0.0]), "task": "press"}
+    chunk = backbone.predict_chunk(obs)
+    assert chunk.shape == (50, 8) and np.isfinite(chunk).all()
+    policy.eval()
+    with torch.inference_mode():
+        batch = pre(
+            {
+                STATE: torch.tensor(obs[STATE], dtype=torch.float32)[None],
+                ENV_STATE: torch.tensor(obs[ENV_STATE], dtype=torch.float32)[None],
+                "task": ["press"],
+            }
+        )
+        direct = post(policy.predict_action_chunk(batch))[0].numpy()
+    assert np.allclose(chunk, direct, atol=1e-5)
+
+
+def test_backbone_specs(tmp_path) -> None:
+    assert make_backbone("hold:10").predict_chunk({STATE: np.ones(8)}).shape == (10, 8)
+    with pytest.raises(UnknownNameError, match="hold, lerobot"):
+        make_backbone("smolvla:x")
+    with pytest.raises(InputFileError, match="not a lerobot policy checkpoint"):
+        make_backbone(f"lerobot:{tmp_path}")
+    assert BACKBONE_KINDS.names() == ["hold", "lerobot"]
