@@ -8,6 +8,7 @@ from pathlib import Path
 
 from recorder.reader import episode_files
 from teleop.errors import ConfigError
+from viewer.dataset_view import save_dataset_view
 from viewer.plot import plot_profiles
 from viewer.profiles import z_profile
 from viewer.view import ViewMode, default_mode, live_view, load_episodes, save_view
@@ -15,7 +16,13 @@ from viewer.view import ViewMode, default_mode, live_view, load_episodes, save_v
 
 def _cmd_view(args: argparse.Namespace) -> int:
     if args.dataset is not None:
-        raise ConfigError("--dataset views need the LeRobot export, which is not built yet")
+        out = Path(args.save or f"{Path(args.dataset).name}_episode_{args.episode:06d}.rrd")
+        keys = save_dataset_view(args.dataset, args.episode, out, repo_id=args.repo_id)
+        print(
+            f"wrote {out}: {len(keys)} scalar columns ({', '.join(keys)}) and the videos; "
+            f"open it with: uv run rerun {out}"
+        )
+        return 0
     if not args.episodes:
         raise ConfigError("give one or more EPISODE.mcap files (or --dataset ROOT)")
     episodes = load_episodes(episode_files(args.episodes))
@@ -64,8 +71,14 @@ def register(sub: argparse._SubParsersAction) -> None:
     mode.add_argument("--save", metavar="OUT.rrd", help="write an .rrd file (headless)")
     mode.add_argument("--serve", action="store_true", help="serve over gRPC for a viewer")
     mode.add_argument("--spawn", action="store_true", help="spawn the Rerun viewer")
-    p.add_argument("--dataset", metavar="ROOT", help="a LeRobot dataset root (not yet built)")
+    p.add_argument(
+        "--dataset",
+        metavar="ROOT",
+        help="a LeRobot dataset root: every scalar column and the videos of --episode "
+        "(saved to --save, default ROOTNAME_episode_I.rrd)",
+    )
     p.add_argument("--episode", type=int, default=0, help="episode index with --dataset")
+    p.add_argument("--repo-id", default="local/vtb", help="repo id with --dataset")
     p.set_defaults(func=_cmd_view)
     p = sub.add_parser("plot", help="draw the z-axis interaction profiles to a PNG")
     p.add_argument("episodes", nargs="+", help="MCAP files or folders; several overlay")

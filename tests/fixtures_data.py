@@ -1,4 +1,4 @@
-"""Recordings and an export shared by the dataset tests."""
+"""Recordings and an export shared by the dataset and viewer tests."""
 
 from pathlib import Path
 
@@ -6,8 +6,7 @@ import pytest
 
 from dataset.export import export
 from teleop.config import CameraConfig, TeleopConfig
-
-from ..recorder.helpers import record_short
+from tests.recorder.helpers import record_short
 
 UNTIL_CONTACT = TeleopConfig(max_duration=6.5, camera=CameraConfig(width=64, height=48))
 """Long enough for the pump's contact phase to start (around 4.5 s), still short."""
