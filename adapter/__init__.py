@@ -1,0 +1,1 @@
+"""The VT-Bridge residual adapter: model, normalisation, training and checkpoints."""

@@ -6,6 +6,7 @@ import argparse
 import sys
 
 import teleop  # noqa: F401  (sets the headless GL backend before mujoco loads)
+from adapter import cli as adapter_cli
 from dataset import cli as dataset_cli
 from recorder import cli as recorder_cli
 from teleop import cli as teleop_cli
@@ -24,6 +25,7 @@ def build_parser() -> argparse.ArgumentParser:
     recorder_cli.register(sub)
     viewer_cli.register(sub)
     dataset_cli.register(sub)
+    adapter_cli.register(sub)
     return parser
 
 

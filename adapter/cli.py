@@ -1,0 +1,63 @@
+"""Command-line subcommands of the adapter: ``vtb train-adapter``."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+import torch
+
+from adapter.train import TrainConfig, train_adapter
+from teleop.errors import ConfigError
+
+
+def _device(name: str) -> str:
+    if name == "auto":
+        return "cuda" if torch.cuda.is_available() else "cpu"
+    if name.startswith("cuda") and not torch.cuda.is_available():
+        raise ConfigError("--device cuda asked for, but no CUDA device is available")
+    if name != "cpu" and not name.startswith("cuda"):
+        raise ConfigError(f"unknown device {name!r}; known: auto, cpu, cuda, cuda:N")
+    return name
+
+
+def _cmd_train(args: argparse.Namespace) -> int:
+    defaults = TrainConfig()
+    cfg = TrainConfig(
+        steps=args.steps,
+        chunks_per_batch=max(1, args.batch_size // defaults.steps_per_chunk),
+        seed=args.seed,
+        device=_device(args.device),
+        contact_weight=args.contact_weight,
+        lr=args.lr,
+    )
+    metrics = train_adapter(
+        args.residuals, args.out, cfg, resume=args.resume, progress=not args.quiet
+    )
+    print(f"{args.out}: {json.dumps(metrics)}")
+    return 0
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "train-adapter",
+        help="train the VT-Bridge residual adapter on a residual dataset",
+        description="Normalisation from the dataset statistics, contact samples weighted up, "
+        "validation on held-out episodes, safetensors checkpoints with a JSON config.",
+    )
+    p.add_argument("residuals", help="residual dataset made by vtb residuals")
+    p.add_argument("--out", required=True, help="run folder (must not exist unless --resume)")
+    p.add_argument(
+        "--steps",
+        type=int,
+        default=TrainConfig().steps,
+        help="optimiser steps (default about 10 minutes on this CPU)",
+    )
+    p.add_argument("--batch-size", type=int, default=128, help="samples per step (8 per chunk)")
+    p.add_argument("--lr", type=float, default=TrainConfig().lr)
+    p.add_argument("--contact-weight", type=float, default=TrainConfig().contact_weight)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--device", default="auto", help="auto, cpu, cuda or cuda:N")
+    p.add_argument("--resume", action="store_true", help="continue the run in --out")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=_cmd_train)
