@@ -4,11 +4,17 @@ from __future__ import annotations
 
 import argparse
 import json
+from pathlib import Path
 
 import torch
 
+from adapter.evaluate import evaluate, write_results
+from adapter.report import write_report
 from adapter.train import TrainConfig, train_adapter
+from adapter.train_backbone import BackboneTrainConfig, train_backbone
+from dataset.backbones.registry import make_backbone
 from teleop.errors import ConfigError
+from teleop.tasks.registry import TASKS
 
 
 def _device(name: str) -> str:
@@ -38,6 +44,62 @@ def _cmd_train(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_train_backbone(args: argparse.Namespace) -> int:
+    summary = train_backbone(
+        args.root,
+        args.out,
+        BackboneTrainConfig(steps=args.steps, batch_size=args.batch_size, seed=args.seed),
+        repo_id=args.repo_id,
+        progress=not args.quiet,
+    )
+    print(f"{args.out}: {json.dumps(summary)}; use it as --backbone lerobot:{args.out}")
+    return 0
+
+
+def _cmd_eval(args: argparse.Namespace) -> int:
+    TASKS.create(args.task)
+    if args.trials < 1:
+        raise ConfigError(f"--trials must be at least 1, got {args.trials}")
+    json_path = Path(args.json)
+    if json_path.exists():
+        from teleop.errors import OutputExistsError
+
+        raise OutputExistsError(json_path)
+    backbone = make_backbone(args.backbone)
+
+    def show(outcome, policy) -> None:
+        print(
+            f"{args.task} seed {outcome.seed}: strict={outcome.strict} loose={outcome.loose} "
+            f"duration={outcome.duration:.1f} s -> {outcome.file}",
+            flush=True,
+        )
+
+    result = evaluate(
+        args.task,
+        backbone,
+        args.adapter,
+        args.trials,
+        args.seed,
+        Path(args.out),
+        method=args.method,
+        latency_ticks=args.latency,
+        on_trial=show,
+    )
+    write_results([result], json_path)
+    rho = "-" if result.rho_sl is None else f"{100 * result.rho_sl:.0f}%"
+    print(
+        f"{result.method} on {args.task}: SR_strict {100 * result.sr_strict:.0f}%, "
+        f"SR_loose {100 * result.sr_loose:.0f}%, rho_sl {rho} ({result.trials} trials) "
+        f"-> {json_path}"
+    )
+    return 0
+
+
+def _cmd_report(args: argparse.Namespace) -> int:
+    print(f"wrote {write_report(args.files, args.out)}")
+    return 0
+
+
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "train-adapter",
@@ -61,3 +123,38 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--resume", action="store_true", help="continue the run in --out")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_cmd_train)
+    p = sub.add_parser(
+        "train-backbone",
+        help="train the embedded default backbone (a small lerobot ACT, CPU)",
+        description="Inputs: joint state and visible scene state only; chunk size 50; no hub, "
+        "no pretrained weights. The result is a lerobot checkpoint for --backbone lerobot:CKPT.",
+    )
+    p.add_argument("root", help="LeRobot dataset made by vtb export")
+    p.add_argument("--out", required=True, help="checkpoint folder; must not exist")
+    p.add_argument("--steps", type=int, default=BackboneTrainConfig().steps)
+    p.add_argument("--batch-size", type=int, default=BackboneTrainConfig().batch_size)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--repo-id", default="local/vtb")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=_cmd_train_backbone)
+    p = sub.add_parser(
+        "eval",
+        help="closed-loop trials of a backbone (with --adapter: VT-Bridge) on the "
+        "follower, each recorded to MCAP",
+        description="No leader; trials use seeds S..S+N-1 (keep them apart from training "
+        "seeds), a 90 s limit, and stop early at strict success.",
+    )
+    p.add_argument("--task", required=True, help=f"one of: {', '.join(TASKS.names())}")
+    p.add_argument("--backbone", required=True, help="lerobot:PATH or hold[:H]")
+    p.add_argument("--adapter", help="adapter run folder (VT-Bridge); omit for the backbone alone")
+    p.add_argument("--trials", type=int, default=20)
+    p.add_argument("--seed", type=int, default=100000)
+    p.add_argument("--out", required=True, help="folder for the trial recordings")
+    p.add_argument("--json", required=True, help="results file; must not exist")
+    p.add_argument("--method", default="", help="name in the tables (default vt-bridge/backbone)")
+    p.add_argument("--latency", type=int, default=0, help="backbone latency in 30 Hz ticks")
+    p.set_defaults(func=_cmd_eval)
+    p = sub.add_parser("report", help="render the paper's two tables from eval JSON files")
+    p.add_argument("files", nargs="+", help="JSON files written by vtb eval")
+    p.add_argument("--out", required=True, help="Markdown file; must not exist")
+    p.set_defaults(func=_cmd_report)

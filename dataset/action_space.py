@@ -66,3 +66,29 @@ class ChunkKinematics:
             pos, rot = self.dynamics.tool_pose(q)
             out[i, :3], out[i, 3:6], out[i, 6] = pos, _rotation_vector(rot, self.home), row[7]
         return out
+
+    def cartesian_to_joint(self, target: np.ndarray, seed_joints: np.ndarray) -> np.ndarray:
+        """(7,) tool position, rotation vector, gripper -> (8,) joints + gripper, by damped
+        least squares from ``seed_joints`` (8,) (the nominal joint action)."""
+        q = np.concatenate([seed_joints[:7], [seed_joints[7], seed_joints[7]]])
+        goal_rot = np.zeros(9)
+        quat = np.zeros(4)
+        mujoco.mju_axisAngle2Quat(
+            quat,
+            target[3:6] / max(np.linalg.norm(target[3:6]), 1e-12),
+            float(np.linalg.norm(target[3:6])),
+        )
+        mujoco.mju_quat2Mat(goal_rot, quat)
+        goal = self.home @ goal_rot.reshape(3, 3)
+        for _ in range(5):
+            pos, rot = self.dynamics.tool_pose(q)
+            r = goal @ rot.T
+            err = np.concatenate(
+                [
+                    target[:3] - pos,
+                    0.5 * np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]]),
+                ]
+            )
+            jac = self.dynamics.tool_jacobian(q)[:, :7]
+            q[:7] += jac.T @ np.linalg.solve(jac @ jac.T + 1e-4 * np.eye(6), err)
+        return np.concatenate([q[:7], [target[6]]])

@@ -176,11 +176,11 @@ def read_episode(path: str | Path, *, images: bool = True) -> RecordedEpisode:
         and not contents.damage
         and not path.name.endswith(".partial")
     )
-    leader = any(c.topic == Topic.LEADER_JOINT_STATES.value for c in contents.channels.values())
     _check_channels(path, contents)
     image_topics = frozenset({Topic.LEFT_IMAGE.value, Topic.WRIST_IMAGE.value})
     by_topic = _decode_all(path, contents, frozenset() if images else image_topics)
     grid = _grid(path, by_topic, complete)
+    leader = bool(by_topic.get(Topic.LEADER_JOINT_STATES.value))  # absent when a policy drives
 
     def rows(topic: Topic):
         return _aligned(path, by_topic, topic, grid)

@@ -66,11 +66,12 @@ def record_episode(
     *,
     source: str = "teleop",
     on_sample: Callable[[float], None] | None = None,
+    stop_when_strict: bool = False,
 ) -> RecordedSummary:
     """Run ``episode`` to its end, writing every sample; returns the finished file."""
     with EpisodeWriter(path, header_for(episode, source)) as writer:
         reflexed = False
-        for sample in episode.samples():
+        for sample in episode.samples(stop_when_strict=stop_when_strict):
             writer.write(sample)
             event = episode.follower.reflex.event
             if event is not None and not reflexed:

@@ -117,8 +117,12 @@ class Episode:
             images=self.cameras.render(f.data) if self.cameras is not None else None,
         )
 
-    def samples(self) -> Iterator[Sample]:
-        """Run the episode at the physics rate, yielding a sample at the sample rate."""
+    def samples(self, *, stop_when_strict: bool = False) -> Iterator[Sample]:
+        """Run the episode at the physics rate, yielding a sample at the sample rate.
+
+        It ends when the command source finishes, at ``max_duration``, or, with
+        ``stop_when_strict``, when the strict criterion holds (evaluation trials).
+        """
         cfg = self.config
         f = self.follower
         f.reset(np.asarray(HOME_Q), self.task.plan(dict(self.variation.visible)).gripper)
@@ -141,7 +145,7 @@ class Episode:
                 next_sample = k * steps_per_sample
                 f.check_finite()
                 yield self._sample()
-                if self.source.finished:
+                if self.source.finished or (stop_when_strict and self.progress.strict):
                     break
         self.progress = self.monitor.finish(f.data)
         self.result = EpisodeResult(

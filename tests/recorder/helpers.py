@@ -26,8 +26,8 @@ def record_short(
     with Episode(task, seed, config) as episode:
         original = episode.samples
 
-        def keep():
-            for sample in original():
+        def keep(**kwargs):
+            for sample in original(**kwargs):
                 samples.append(sample)
                 yield sample
 

@@ -1,0 +1,161 @@
+"""The slow-fast policy: a frozen backbone predicts a chunk, the adapter refines every step.
+
+1. At the start of a chunk the backbone predicts H actions from the observation (optionally
+   arriving ``latency_ticks`` control ticks late, while the last command is held).
+2. The adapter encodes the chunk once (z_a is cached).
+3. At each 30 Hz tick k it predicts a_res from z_a and the latest force window;
+   a_exe = a_k + a_res, bounded by the adapter and clipped to the joint limits.
+4. After H ticks the backbone runs again; backbone and adapter never run at the same time.
+
+It drives the follower through teleop's ``CommandSource`` interface and sees only what a real
+policy would: measured joints, estimated external torques or wrench, the visible scene
+(with perception noise) and, if the backbone asks, the cameras.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from collections.abc import Callable
+
+import numpy as np
+import torch
+
+from adapter.model import ResidualAdapter
+from dataset.action_space import ChunkKinematics, Space
+from dataset.backbone import Backbone
+from dataset.features import ENV_STATE, PERCEPTION_NOISE, STATE, image_key
+from teleop.command_source import CommandSource, FollowerReadout, JointCommand
+from teleop.errors import ConfigError
+from teleop.panda_model import ToolSpec
+
+CONTROL_RATE = 30.0
+"""Hz, the execution rate of the paper (and of the recorded demonstrations)."""
+
+
+class SlowFastPolicy(CommandSource):
+    def __init__(
+        self,
+        backbone: Backbone,
+        adapter: ResidualAdapter | None,
+        *,
+        tool: ToolSpec,
+        visible: dict[str, float],
+        instruction: str,
+        seed: int,
+        space: Space = Space.JOINT,
+        latency_ticks: int = 0,
+        cameras: Callable[[], dict[str, np.ndarray]] | None = None,
+        name: str = "vt-bridge",
+    ) -> None:
+        self.backbone, self.adapter = backbone, adapter
+        self.space = space
+        self.kinematics = ChunkKinematics(tool)
+        model = self.kinematics.dynamics.model
+        self.lower = np.asarray(model.lowerPositionLimit[:7])
+        self.upper = np.asarray(model.upperPositionLimit[:7])
+        self.visible = np.asarray(list(visible.values())[:2], dtype=float)
+        self.instruction = instruction
+        self.rng = np.random.default_rng([seed, 0x5EE])
+        self.latency_ticks = latency_ticks
+        self.cameras = cameras
+        self.name = name
+        self.horizon = backbone.horizon if adapter is None else adapter.cfg.horizon
+        if backbone.horizon < self.horizon:
+            raise ConfigError(
+                f"backbone {backbone.id} predicts {backbone.horizon} steps; the "
+                f"adapter refines chunks of {self.horizon}"
+            )
+        window = adapter.cfg.window if adapter is not None else 1
+        self.forces: deque[np.ndarray] = deque(maxlen=window)
+        self.encodes = 0
+        """How many chunks the adapter encoded (one per chunk)."""
+        self.backbone_calls = 0
+        self._reset_state()
+
+    def _reset_state(self) -> None:
+        self._next_tick = 0.0
+        self._chunk: np.ndarray | None = None
+        self._z_a: torch.Tensor | None = None
+        self._k = 0
+        self._wait = 0
+        self._command: JointCommand | None = None
+        self.forces.clear()
+
+    def reset(self, follower: FollowerReadout) -> None:
+        self._reset_state()
+        q = np.asarray(follower.q)
+        self._command = JointCommand(q[:7].copy(), float(q[7:9].mean()))
+
+    @property
+    def phase(self) -> str:
+        return self.name
+
+    def _observation(self, follower: FollowerReadout) -> dict:
+        q = np.asarray(follower.q)
+        obs: dict = {
+            STATE: np.concatenate([q[:7], [q[7:9].mean()]]),
+            ENV_STATE: self.visible + self.rng.normal(0.0, PERCEPTION_NOISE, 2),
+            "task": self.instruction,
+        }
+        keys = self.backbone.input_keys
+        if any(k.startswith("observation.images.") for k in keys):
+            if self.cameras is None:
+                raise RuntimeError("this backbone reads cameras; give the policy a camera source")
+            for name, image in self.cameras().items():
+                obs[image_key(name)] = image.transpose(2, 0, 1).astype(np.float32) / 255.0
+        return obs
+
+    def _reading(self, follower: FollowerReadout) -> np.ndarray:
+        if self.space is Space.JOINT:
+            return np.asarray(follower.tau_ext, dtype=float).copy()
+        return np.asarray(follower.wrench_ext, dtype=float).copy()
+
+    @torch.inference_mode()
+    def _tick(self, follower: FollowerReadout) -> None:
+        self.forces.append(self._reading(follower))
+        if self._chunk is None or self._k >= self.horizon:
+            if self._wait < self.latency_ticks:  # the backbone is still thinking: hold
+                self._wait += 1
+                return
+            self._wait = 0
+            chunk = np.asarray(self.backbone.predict_chunk(self._observation(follower)))
+            self.backbone_calls += 1
+            self._chunk = chunk[: self.horizon].astype(float)
+            self._k = 0
+            if self.adapter is not None:
+                nominal = self._nominal_chunk()
+                self._z_a = self.adapter.encode_chunk(
+                    torch.as_tensor(nominal[None], dtype=torch.float32)
+                )
+                self.encodes += 1
+        action = self._chunk[self._k].copy()
+        if self.adapter is not None:
+            action = self._refine(action)
+        q_des = np.clip(action[:7], self.lower, self.upper)
+        self._command = JointCommand(q_des, float(np.clip(action[7], 0.0, 0.04)))
+        self._k += 1
+
+    def _nominal_chunk(self) -> np.ndarray:
+        if self.space is Space.JOINT:
+            return self._chunk
+        return self.kinematics.joint_to_cartesian(self._chunk)
+
+    def _refine(self, action: np.ndarray) -> np.ndarray:
+        window = list(self.forces)
+        n = self.adapter.cfg.window
+        padded = [window[0]] * (n - len(window)) + window  # as in the residual dataset
+        forces = torch.as_tensor(np.stack(padded)[None], dtype=torch.float32)
+        step = torch.tensor([self._k])
+        nominal = self._nominal_chunk()[self._k]
+        a_k = torch.as_tensor(nominal[None], dtype=torch.float32)
+        residual = self.adapter.residual(self._z_a, forces, step, a_k)[0].numpy().astype(float)
+        if self.space is Space.JOINT:
+            return action + residual
+        return self.kinematics.cartesian_to_joint(nominal + residual, action)
+
+    def step(self, follower: FollowerReadout, visible_cue: float) -> JointCommand:
+        if follower.time + 1e-9 >= self._next_tick:
+            self._next_tick += 1.0 / CONTROL_RATE
+            self._tick(follower)
+        assert self._command is not None
+        return self._command

@@ -1,0 +1,123 @@
+"""Slow-fast policy, the embedded backbone, closed-loop evaluation and the report."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from adapter.evaluate import evaluate, write_results
+from adapter.report import render_report, write_report
+from adapter.train import TrainConfig, train_adapter
+from adapter.train_backbone import BackboneTrainConfig, train_backbone
+from dataset.backbones.hold import HoldBackbone
+from dataset.backbones.registry import make_backbone
+from dataset.residual_config import ResidualConfig
+from dataset.residuals import build_residuals
+from recorder.reader import read_episode
+from teleop.errors import InputFileError, OutputExistsError
+from vtb.cli import main
+
+from .test_train import SMALL
+
+
+@pytest.fixture(scope="module")
+def adapter_run(exported, tmp_path_factory):
+    res = tmp_path_factory.mktemp("res") / "hold"
+    build_residuals(
+        exported,
+        HoldBackbone(),
+        res,
+        ResidualConfig(stride=3),
+        progress=False,
+        log=lambda line: None,
+    )
+    run = tmp_path_factory.mktemp("run") / "adapter"
+    cfg = TrainConfig(
+        steps=3, chunks_per_batch=4, steps_per_chunk=4, eval_every=3, checkpoint_every=3
+    )
+    train_adapter(res, run, cfg, SMALL, progress=False)
+    return run
+
+
+def test_eval_records_trials_and_encodes_each_chunk_once(adapter_run, tmp_path) -> None:
+    calls = []
+    result = evaluate(
+        "pump_bottle",
+        HoldBackbone(50),
+        adapter_run,
+        trials=2,
+        seed=900,
+        out=tmp_path / "trials",
+        max_duration=2.0,
+        on_trial=lambda outcome, policy: calls.append(policy),
+    )
+    assert result.trials == 2 and [o.seed for o in result.outcomes] == [900, 901]
+    for outcome, policy in zip(result.outcomes, calls, strict=True):
+        ep = read_episode(outcome.file, images=False)
+        assert ep.complete and ep.header.source == "vt-bridge" and ep.leader_q is None
+        ticks = math.ceil(outcome.duration * 30 - 1e-9)
+        assert policy.backbone_calls == math.ceil(ticks / 50)
+        assert policy.encodes == policy.backbone_calls  # one encoding per chunk
+    path = tmp_path / "eval.json"
+    write_results([result], path)
+    entry = json.loads(path.read_text())[0]
+    assert entry["task"] == "pump_bottle" and entry["trials"] == 2
+    assert {"n_strict", "n_loose", "sr_strict", "rho_sl", "outcomes"} <= set(entry)
+    assert entry["outcomes"][0]["seed"] == 900
+    with pytest.raises(OutputExistsError):
+        evaluate("pump_bottle", HoldBackbone(50), adapter_run, 1, 900, tmp_path / "trials")
+
+
+def test_backbone_alone_holds_still(tmp_path) -> None:
+    result = evaluate(
+        "flip_rocker_switch",
+        HoldBackbone(),
+        None,
+        trials=1,
+        seed=901,
+        out=tmp_path,
+        max_duration=1.0,
+    )
+    ep = read_episode(result.outcomes[0].file, images=False)
+    assert result.method == "backbone" and not result.n_loose
+    assert np.abs(ep.q_des - ep.q_des[0]).max() < 1e-3
+
+
+def test_report_renders_both_tables(tmp_path) -> None:
+    entries = [
+        {"task": "pump_bottle", "method": "backbone", "trials": 20, "n_strict": 1, "n_loose": 15},
+        {"task": "pump_bottle", "method": "vt-bridge", "trials": 20, "n_strict": 14, "n_loose": 16},
+        {"task": "insert_plug", "method": "vt-bridge", "trials": 20, "n_strict": 0, "n_loose": 0},
+    ]
+    text = render_report(entries)
+    assert "Strict success rate" in text and "Conditional completion" in text
+    assert "| vt-bridge | 70.0 | 0.0 | 35.0 |" in text
+    assert "| backbone | 6.7 | - | 6.7 |" in text  # rho of 1/15; no plug entry
+    src = tmp_path / "r.json"
+    src.write_text(json.dumps(entries))
+    out = write_report([src], tmp_path / "tables.md")
+    assert out.read_text() == text
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"task": "pump_bottle"}')
+    with pytest.raises(InputFileError, match="entries need"):
+        write_report([bad], tmp_path / "t2.md")
+    assert main(["report", str(src), "--out", str(tmp_path / "t3.md")]) == 0
+
+
+def test_train_backbone_gives_a_lerobot_checkpoint(exported, tmp_path) -> None:
+    out = tmp_path / "ckpt"
+    summary = train_backbone(
+        exported,
+        out,
+        BackboneTrainConfig(steps=3, dim_model=32, heads=2, feedforward=64),
+        progress=False,
+    )
+    assert summary["inputs"] == ["observation.state", "observation.environment_state"]
+    backbone = make_backbone(f"lerobot:{out}")
+    assert backbone.horizon == 50
+    assert not any("wrench" in k or "effort" in k or "images" in k for k in backbone.input_keys)
+    chunk = backbone.predict_chunk(
+        {"observation.state": np.zeros(8), "observation.environment_state": np.array([0.5, 0.0])}
+    )
+    assert chunk.shape == (50, 8)
