@@ -10,6 +10,7 @@ import torch
 
 from adapter.evaluate import evaluate, write_results
 from adapter.report import write_report
+from adapter.study import StudyConfig, run_study
 from adapter.train import TrainConfig, train_adapter
 from adapter.train_backbone import BackboneTrainConfig, train_backbone
 from dataset.backbones.registry import make_backbone
@@ -100,6 +101,37 @@ def _cmd_report(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_train_refiner(args: argparse.Namespace) -> int:
+    from adapter.train_refiner import RefinerTrainConfig, train_refiner
+
+    metrics = train_refiner(
+        args.residuals,
+        args.out,
+        RefinerTrainConfig(steps=args.steps, seed=args.seed),
+        progress=not args.quiet,
+    )
+    print(f"{args.out}: {json.dumps(metrics)}")
+    return 0
+
+
+def _cmd_benchmark(args: argparse.Namespace) -> int:
+    for task in args.tasks:
+        TASKS.create(task)
+    cfg = StudyConfig(
+        tasks=tuple(args.tasks),
+        demos=args.demos,
+        trials=args.trials,
+        backbone_steps=args.backbone_steps,
+        adapter_steps=args.adapter_steps,
+        workers=args.workers,
+        trial_limit=args.trial_limit,
+    )
+    tables = run_study(Path(args.out), cfg)
+    print(tables.read_text())
+    print(f"wrote {tables}")
+    return 0
+
+
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "train-adapter",
@@ -147,6 +179,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--task", required=True, help=f"one of: {', '.join(TASKS.names())}")
     p.add_argument("--backbone", required=True, help="lerobot:PATH or hold[:H]")
     p.add_argument("--adapter", help="adapter run folder (VT-Bridge); omit for the backbone alone")
+    p.add_argument("--refiner", help="chunk-refiner run folder (the VLA-Touch-style baseline)")
     p.add_argument("--trials", type=int, default=20)
     p.add_argument("--seed", type=int, default=100000)
     p.add_argument("--out", required=True, help="folder for the trial recordings")
@@ -154,6 +187,32 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--method", default="", help="name in the tables (default vt-bridge/backbone)")
     p.add_argument("--latency", type=int, default=0, help="backbone latency in 30 Hz ticks")
     p.set_defaults(func=_cmd_eval)
+    p = sub.add_parser(
+        "train-refiner",
+        help="train the VLA-Touch-style chunk refiner (a baseline) on a residual dataset",
+    )
+    p.add_argument("residuals", help="residual dataset made by vtb residuals")
+    p.add_argument("--out", required=True, help="run folder; must not exist")
+    p.add_argument("--steps", type=int, default=3000)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=_cmd_train_refiner)
+    defaults = StudyConfig()
+    p = sub.add_parser(
+        "benchmark",
+        help="the paper's study end to end: demos, export, backbone, residuals, "
+        "adapters, evaluation, tables (hours at full scale)",
+        description="Each stage is skipped when its output already exists in --out.",
+    )
+    p.add_argument("--out", required=True, help="study folder (resumed if it exists)")
+    p.add_argument("--tasks", nargs="+", default=list(defaults.tasks))
+    p.add_argument("--demos", type=int, default=defaults.demos)
+    p.add_argument("--trials", type=int, default=defaults.trials)
+    p.add_argument("--backbone-steps", type=int, default=defaults.backbone_steps)
+    p.add_argument("--adapter-steps", type=int, default=defaults.adapter_steps)
+    p.add_argument("--workers", type=int, default=defaults.workers)
+    p.add_argument("--trial-limit", type=float, default=defaults.trial_limit, help="s per trial")
+    p.set_defaults(func=_cmd_benchmark)
     p = sub.add_parser("report", help="render the paper's two tables from eval JSON files")
     p.add_argument("files", nargs="+", help="JSON files written by vtb eval")
     p.add_argument("--out", required=True, help="Markdown file; must not exist")

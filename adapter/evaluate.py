@@ -12,6 +12,7 @@ from pathlib import Path
 
 from adapter.checkpoint import load_adapter, load_run_config
 from adapter.policy import SlowFastPolicy
+from adapter.train_refiner import load_refiner
 from dataset.action_space import Space
 from dataset.backbone import Backbone
 from recorder.record import episode_id, record_episode
@@ -81,14 +82,17 @@ def evaluate(
     latency_ticks: int = 0,
     max_duration: float = TRIAL_LIMIT,
     on_trial=None,
+    refiner_run: str | Path | None = None,
 ) -> EvalResult:
     """Run ``trials`` trials (seeds seed..seed+trials-1), recording each into ``out``."""
     task_obj = TASKS.create(task)
     adapter = load_adapter(adapter_run) if adapter_run is not None else None
+    refiner = load_refiner(refiner_run) if refiner_run is not None else None
     space = Space.JOINT
     if adapter_run is not None:
         space = Space(load_run_config(Path(adapter_run))["manifest"]["space"])
-    method = method or ("vt-bridge" if adapter is not None else "backbone")
+    default = "vt-bridge" if adapter else "refiner" if refiner else "backbone"
+    method = method or default
     out.mkdir(parents=True, exist_ok=True)
     paths = [out / f"{episode_id(task, seed + i)}_{method}.mcap" for i in range(trials)]
     for p in paths:
@@ -105,6 +109,7 @@ def evaluate(
                 backbone,
                 adapter,
                 tool=task_.tool,
+                refiner=refiner,
                 visible=visible,
                 instruction=task_.instruction,
                 seed=trial_seed,

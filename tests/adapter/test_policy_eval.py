@@ -121,3 +121,34 @@ def test_train_backbone_gives_a_lerobot_checkpoint(exported, tmp_path) -> None:
         {"observation.state": np.zeros(8), "observation.environment_state": np.array([0.5, 0.0])}
     )
     assert chunk.shape == (50, 8)
+
+
+def test_refiner_trains_refines_and_runs_in_eval(adapter_run, tmp_path) -> None:
+    import torch
+
+    from adapter.refiner import ChunkRefiner, RefinerConfig
+    from adapter.train_refiner import RefinerTrainConfig, load_refiner, train_refiner
+
+    res = json.loads((adapter_run / "config.json").read_text())["residuals"]
+    cfg = RefinerConfig(channels=16, cond_dim=16)
+    torch.manual_seed(0)
+    untrained = ChunkRefiner(cfg)
+    a0 = torch.randn(2, 50, 8)
+    assert torch.equal(untrained.refine(a0, torch.zeros(2, 7)), a0)  # zero-init: identity
+    short = train_refiner(res, tmp_path / "r1", RefinerTrainConfig(steps=2), cfg, progress=False)
+    longer = train_refiner(res, tmp_path / "r2", RefinerTrainConfig(steps=120), cfg, progress=False)
+    assert longer["train_loss"] < short["train_loss"]
+    refiner = load_refiner(tmp_path / "r2")
+    refined = refiner.refine(a0, torch.zeros(2, 7))
+    assert refined.shape == a0.shape and not torch.equal(refined, a0)
+    result = evaluate(
+        "pump_bottle",
+        HoldBackbone(50),
+        None,
+        1,
+        950,
+        tmp_path / "trials",
+        max_duration=1.0,
+        refiner_run=tmp_path / "r2",
+    )
+    assert result.method == "refiner" and result.trials == 1

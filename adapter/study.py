@@ -1,0 +1,142 @@
+"""The paper's study in simulation, end to end, at a scale set by flags.
+
+1. record demos per task and export them; 2. train the embedded backbone per task;
+3. build residuals (desired and executed targets); 4. train the two adapters;
+5. evaluate the backbone alone, VT-Bridge and the executed-target ablation on unseen seeds;
+6. write the tables. Every stage writes into one folder and is skipped when its output exists,
+so an interrupted study resumes.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+from adapter.evaluate import EvalResult, evaluate
+from adapter.report import render_report
+from adapter.train import TrainConfig, train_adapter
+from adapter.train_backbone import BackboneTrainConfig, train_backbone
+from dataset.action_space import Target
+from dataset.backbones.registry import make_backbone
+from dataset.export import export
+from dataset.residual_config import ResidualConfig
+from dataset.residuals import build_residuals
+from recorder.record import record_many
+from teleop.config import TeleopConfig
+
+DEMO_SEED = 1000
+EVAL_SEED = 100000
+"""Evaluation seeds start far from the demonstration seeds: unseen variations."""
+
+
+@dataclass(frozen=True)
+class StudyConfig:
+    tasks: tuple[str, ...] = (
+        "pump_bottle",
+        "clean_whiteboard",
+        "insert_plug",
+        "flip_rocker_switch",
+    )
+    demos: int = 50
+    trials: int = 20
+    backbone_steps: int = 3000
+    adapter_steps: int = 2000
+    workers: int = 2
+    trial_limit: float = 90.0
+
+
+def run_study(out: Path, cfg: StudyConfig, log=print) -> Path:
+    out.mkdir(parents=True, exist_ok=True)
+    results: list[EvalResult] = []
+    for task in cfg.tasks:
+        base = out / task
+        demos = base / "demos"
+        if not any(demos.glob("*.mcap")):
+            log(f"[{task}] recording {cfg.demos} demos")
+            record_many(
+                task,
+                cfg.demos,
+                demos,
+                DEMO_SEED,
+                cfg.workers,
+                TeleopConfig(),
+                lambda s: None,
+                lambda dt: None,
+            )
+        lerobot = base / "lerobot"
+        if not lerobot.exists():
+            log(f"[{task}] exporting")
+            export([demos], lerobot, repo_id=f"local/{task}", log=log, progress=False)
+        backbone_dir = base / "backbone"
+        if not backbone_dir.exists():
+            log(f"[{task}] training the backbone ({cfg.backbone_steps} steps)")
+            train_backbone(
+                lerobot,
+                backbone_dir,
+                BackboneTrainConfig(steps=cfg.backbone_steps),
+                repo_id=f"local/{task}",
+                progress=False,
+            )
+        backbone = make_backbone(f"lerobot:{backbone_dir}")
+        runs = {}
+        for target in (Target.DESIRED, Target.EXECUTED):
+            res = base / f"residuals_{target.value}"
+            if not res.exists():
+                log(f"[{task}] residuals ({target.value})")
+                build_residuals(
+                    lerobot,
+                    backbone,
+                    res,
+                    ResidualConfig(target=target),
+                    repo_id=f"local/{task}",
+                    progress=False,
+                    log=log,
+                )
+            run = base / f"adapter_{target.value}"
+            if not (run / "latest.json").exists():
+                log(f"[{task}] training the adapter ({target.value}, {cfg.adapter_steps} steps)")
+                train_adapter(
+                    res,
+                    run,
+                    TrainConfig(steps=cfg.adapter_steps),
+                    resume=(run / "config.json").exists(),
+                    progress=False,
+                )
+            runs[target] = run
+        methods = (
+            ("backbone", None),
+            ("vt-bridge", runs[Target.DESIRED]),
+            ("vt-bridge-executed", runs[Target.EXECUTED]),
+        )
+        for method, run in methods:
+            path = base / f"eval_{method}.json"
+            if path.exists():
+                results.append(_load(path, task, method))
+                continue
+            log(f"[{task}] evaluating {method} ({cfg.trials} trials)")
+            result = evaluate(
+                task,
+                backbone,
+                run,
+                cfg.trials,
+                EVAL_SEED,
+                base / "trials",
+                method=method,
+                max_duration=cfg.trial_limit,
+            )
+            path.write_text(json.dumps([result.to_dict()], indent=1))
+            results.append(result)
+            log(
+                f"[{task}] {method}: strict {result.n_strict}/{result.trials}, "
+                f"loose {result.n_loose}/{result.trials}"
+            )
+    tables = out / "tables.md"
+    tables.write_text(render_report([r.to_dict() for r in results]))
+    return tables
+
+
+def _load(path: Path, task: str, method: str) -> EvalResult:
+    data = json.loads(path.read_text())[0]
+    result = EvalResult(task, method, data["trials"], data["n_strict"], data["n_loose"])
+    return result
