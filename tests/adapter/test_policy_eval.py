@@ -158,13 +158,21 @@ def test_cartesian_adapter_drives_the_follower_through_ik(exported, tmp_path) ->
     from dataset.action_space import Space
 
     res = tmp_path / "cart"
-    build_residuals(exported, HoldBackbone(), res, ResidualConfig(space=Space.CARTESIAN,
-                    stride=5), progress=False, log=lambda line: None)
+    build_residuals(
+        exported,
+        HoldBackbone(),
+        res,
+        ResidualConfig(space=Space.CARTESIAN, stride=5),
+        progress=False,
+        log=lambda line: None,
+    )
     run = tmp_path / "run"
-    cfg = TrainConfig(steps=2, chunks_per_batch=4, steps_per_chunk=4, eval_every=2,
-                      checkpoint_every=2)
+    cfg = TrainConfig(
+        steps=2, chunks_per_batch=4, steps_per_chunk=4, eval_every=2, checkpoint_every=2
+    )
     train_adapter(res, run, cfg, SMALL, progress=False)
-    result = evaluate("pump_bottle", HoldBackbone(50), run, 1, 960, tmp_path / "trials",
-                      max_duration=1.0)
+    result = evaluate(
+        "pump_bottle", HoldBackbone(50), run, 1, 960, tmp_path / "trials", max_duration=1.0
+    )
     ep = read_episode(result.outcomes[0].file, images=False)
     assert np.isfinite(ep.q_des).all() and np.abs(ep.q_des - ep.q_des[0]).max() < 0.05

@@ -14,6 +14,8 @@ from dataset.sources import read_sources
 from recorder.reader import read_episode
 from teleop.errors import VtbError
 
+from .small_act import small_act
+
 
 def _export(inputs, root, **kw):
     return export(
@@ -63,34 +65,11 @@ def test_values_equal_the_mcap(exported, recordings) -> None:
 
 
 def test_action_chunks_and_lerobot_training(exported) -> None:
-    from lerobot.datasets.lerobot_dataset import LeRobotDatasetMetadata
-    from lerobot.policies.act.configuration_act import ACTConfig
-    from lerobot.policies.factory import make_policy, make_pre_post_processors
-    from lerobot.utils.feature_utils import dataset_to_policy_features
-
     ds = _load(exported, delta_timestamps={ACTION: [i / 30 for i in range(50)]})
     item = ds[int(ds.meta.episodes[0]["dataset_to_index"]) - 10]
     assert item[ACTION].shape == (50, 8) and item["action_is_pad"].shape == (50,)
     assert item["action_is_pad"].any()  # the chunk runs past the end of the short episode
-    meta = LeRobotDatasetMetadata("local/vtb", root=exported)
-    feats = dataset_to_policy_features(meta.features)
-    cfg = ACTConfig(
-        chunk_size=50,
-        n_action_steps=50,
-        dim_model=32,
-        n_heads=2,
-        dim_feedforward=64,
-        n_encoder_layers=1,
-        n_decoder_layers=1,
-        use_vae=False,
-        pretrained_backbone_weights=None,
-        device="cpu",
-        push_to_hub=False,
-    )
-    cfg.input_features = {k: feats[k] for k in (STATE, ENV_STATE)}
-    torch.manual_seed(0)
-    policy = make_policy(cfg, ds_meta=meta)
-    pre, _ = make_pre_post_processors(cfg, dataset_stats=meta.stats)
+    policy, pre, _ = small_act(exported)
     opt = torch.optim.AdamW(policy.parameters(), lr=1e-3)
     loader = torch.utils.data.DataLoader(ds, batch_size=8, shuffle=True)
     losses = []
