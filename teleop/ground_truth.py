@@ -24,11 +24,11 @@ def contact_wrench(
             continue
         mujoco.mj_contactForce(model, data, i, local)
         frame = c.frame.reshape(3, 3)  # rows: contact normal and tangents, world frame
-        force = frame.T @ local[:3]  # force of geom1 on geom2... MuJoCo: on geom2 from geom1
+        force = frame.T @ local[:3]
         torque = frame.T @ local[3:]
-        # mj_contactForce gives the force that geom1 exerts on geom2 along the normal that
-        # points from geom1 to geom2; the robot's push on the scene keeps that sign if geom1
-        # is the robot's.
+        # The contact force acts on geom2, along the normal from geom1 to geom2: it is the
+        # robot's push on the scene when geom1 is the robot's (the tests check this sign
+        # against the observer's estimate).
         sign = 1.0 if r1 else -1.0
         f = sign * force
         total[:3] += f
