@@ -1,15 +1,16 @@
 """The paper's study in simulation, end to end, at a scale set by flags.
 
 1. record demos per task and export them; 2. train the embedded backbone per task;
-3. build residuals (desired and executed targets); 4. train the two adapters;
-5. evaluate the backbone alone, VT-Bridge and the executed-target ablation on unseen seeds;
-6. write the tables. Every stage writes into one folder and is skipped when its output exists,
-so an interrupted study resumes.
+3. build residuals (desired and executed targets); 4. train the two adapters and the
+VLA-Touch-style refiner; 5. evaluate the backbone alone, VT-Bridge, the executed-target
+ablation and the refiner on unseen seeds; 6. write the tables. Every stage writes into one
+folder and is skipped when its output exists, so an interrupted study resumes.
 """
 
 from __future__ import annotations
 
 import json
+import shutil
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -17,6 +18,7 @@ from adapter.evaluate import EvalResult, evaluate
 from adapter.report import render_report
 from adapter.train import TrainConfig, train_adapter
 from adapter.train_backbone import BackboneTrainConfig, train_backbone
+from adapter.train_refiner import RefinerTrainConfig, train_refiner
 from dataset.action_space import Target
 from dataset.backbones.registry import make_backbone
 from dataset.export import export
@@ -104,12 +106,23 @@ def run_study(out: Path, cfg: StudyConfig, log=print) -> Path:
                     progress=False,
                 )
             runs[target] = run
+        refiner = base / "refiner"
+        if not (refiner / "latest.json").exists():
+            log(f"[{task}] training the refiner ({cfg.adapter_steps} steps)")
+            shutil.rmtree(refiner, ignore_errors=True)
+            train_refiner(
+                base / "residuals_desired",
+                refiner,
+                RefinerTrainConfig(steps=cfg.adapter_steps),
+                progress=False,
+            )
         methods = (
-            ("backbone", None),
-            ("vt-bridge", runs[Target.DESIRED]),
-            ("vt-bridge-executed", runs[Target.EXECUTED]),
+            ("backbone", None, None),
+            ("vt-bridge", runs[Target.DESIRED], None),
+            ("vt-bridge-executed", runs[Target.EXECUTED], None),
+            ("vla-touch-refiner", None, refiner),
         )
-        for method, run in methods:
+        for method, run, refiner_run in methods:
             path = base / f"eval_{method}.json"
             if path.exists():
                 results.append(_load(path, task, method))
@@ -124,6 +137,7 @@ def run_study(out: Path, cfg: StudyConfig, log=print) -> Path:
                 base / "trials",
                 method=method,
                 max_duration=cfg.trial_limit,
+                refiner_run=refiner_run,
             )
             path.write_text(json.dumps([result.to_dict()], indent=1))
             results.append(result)

@@ -1,0 +1,23 @@
+"""The study end to end at a toy scale: every stage runs and the tables appear."""
+
+from adapter.study import StudyConfig, run_study
+
+
+def test_tiny_study_writes_the_tables(tmp_path) -> None:
+    cfg = StudyConfig(
+        tasks=("flip_rocker_switch",),
+        demos=2,
+        trials=1,
+        backbone_steps=2,
+        adapter_steps=2,
+        workers=1,
+        trial_limit=1.0,
+    )
+    lines: list[str] = []
+    tables = run_study(tmp_path / "study", cfg, log=lines.append)
+    text = tables.read_text()
+    for method in ("backbone", "vt-bridge", "vt-bridge-executed", "vla-touch-refiner"):
+        assert f"| {method} |" in text
+    assert "flip_rocker_switch" in text
+    again = run_study(tmp_path / "study", cfg, log=lines.append)  # resumes: nothing to redo
+    assert again.read_text() == text
