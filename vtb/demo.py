@@ -51,7 +51,6 @@ def _cmd_demo(args: argparse.Namespace) -> int:
         f"{summary.result.duration:.1f} s simulated and recorded in {wall:.1f} s "
         f"({summary.result.duration / wall:.1f}x real time)"
     )
-    print(verify_file(mcap_path).line())
     recorded = read_episode(mcap_path)
     offset = recorded.pose_desired[:, 2] - recorded.pose_executed[:, 2]
     k = int(np.argmax(np.abs(offset)))
@@ -65,6 +64,7 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     plot_profiles([z_profile(recorded)], work / "z_profile.png")
     save_view([recorded], work / f"{mcap_path.stem}.rrd")
     work.rename(out)
+    print(verify_file(out / mcap_path.name).line())
     print(
         f"wrote {out}/: {mcap_path.name}, {mcap_path.stem}.rrd, z_profile.png and the camera "
         f"frames at the peak offset"
