@@ -14,7 +14,7 @@ from adapter.study import StudyConfig, run_study
 from adapter.train import TrainConfig, train_adapter
 from adapter.train_backbone import BackboneTrainConfig, train_backbone
 from dataset.backbones.registry import make_backbone
-from teleop.errors import ConfigError
+from teleop.errors import ConfigError, OutputExistsError
 from teleop.tasks.registry import TASKS
 
 
@@ -63,8 +63,6 @@ def _cmd_eval(args: argparse.Namespace) -> int:
         raise ConfigError(f"--trials must be at least 1, got {args.trials}")
     json_path = Path(args.json)
     if json_path.exists():
-        from teleop.errors import OutputExistsError
-
         raise OutputExistsError(json_path)
     backbone = make_backbone(args.backbone)
 

@@ -79,6 +79,7 @@ class SlowFastPolicy(CommandSource):
     def _reset_state(self) -> None:
         self._next_tick = 0.0
         self._chunk: np.ndarray | None = None
+        self._nominal: np.ndarray | None = None
         self._z_a: torch.Tensor | None = None
         self._k = 0
         self._wait = 0
@@ -129,9 +130,9 @@ class SlowFastPolicy(CommandSource):
             if self.refiner is not None:  # once per chunk, from the reading at its start
                 self._chunk = self._refined(self._chunk)
             if self.adapter is not None:
-                nominal = self._nominal_chunk()
+                self._nominal = self._nominal_chunk()  # once per chunk (FK in Cartesian space)
                 self._z_a = self.adapter.encode_chunk(
-                    torch.as_tensor(nominal[None], dtype=torch.float32)
+                    torch.as_tensor(self._nominal[None], dtype=torch.float32)
                 )
                 self.encodes += 1
         action = self._chunk[self._k].copy()
@@ -157,7 +158,7 @@ class SlowFastPolicy(CommandSource):
         padded = [window[0]] * (n - len(window)) + window  # as in the residual dataset
         forces = torch.as_tensor(np.stack(padded)[None], dtype=torch.float32)
         step = torch.tensor([self._k])
-        nominal = self._nominal_chunk()[self._k]
+        nominal = self._nominal[self._k]
         a_k = torch.as_tensor(nominal[None], dtype=torch.float32)
         residual = self.adapter.residual(self._z_a, forces, step, a_k)[0].numpy().astype(float)
         if self.space is Space.JOINT:

@@ -43,8 +43,8 @@ def _observations(ds, start: int, stop: int, keys: frozenset[str]) -> list[dict]
     if missing:
         raise ConfigError(f"the backbone reads features the dataset lacks: {', '.join(missing)}")
     visual = sorted(k for k in keys if k.startswith("observation.images."))
-    columns = _columns(ds, start, stop, sorted(keys - set(visual)))
-    task_index = ds.hf_dataset.select(range(start, stop)).with_format("numpy")["task_index"]
+    columns = _columns(ds, start, stop, [*sorted(keys - set(visual)), "task_index"])
+    task_index = columns.pop("task_index")
     tasks = ds.meta.tasks.index
     out = []
     for f in range(stop - start):

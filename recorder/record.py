@@ -141,7 +141,6 @@ def record_many(
     jobs = [(task, s, p, config) for s, p in targets(out, task, seed, episodes)]
     summaries: list[RecordedSummary] = []
     if workers == 1:
-        _init_worker(None)  # type: ignore[arg-type]
         for task_name, s, p, cfg in jobs:
             clock = _SimClock(on_sim_time)
             with Episode(task_name, s, cfg) as episode:

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import sys
 import time
 
 from teleop.config import CameraConfig, TeleopConfig
@@ -80,7 +79,3 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--camera-size", default="224x224", help="WxH of both cameras")
     p.add_argument("--render", action="store_true", help="also render the cameras (slower)")
     p.set_defaults(func=_cmd_teleop)
-
-
-if __name__ == "__main__":  # pragma: no cover
-    sys.exit("use the 'vtb' command")

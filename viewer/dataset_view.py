@@ -4,11 +4,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import cv2
 import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
+from recorder.messages import encode_jpeg
 from teleop.errors import ConfigError, InputFileError, OutputExistsError
 from viewer.rerun_log import TIMELINE
 from viewer.view import APPLICATION_ID
@@ -78,8 +78,7 @@ def save_dataset_view(
             item = ds[i]
             for key in video_keys:
                 rgb = (item[key].numpy().transpose(1, 2, 0) * 255).round().astype(np.uint8)
-                ok, buf = cv2.imencode(".jpg", rgb[:, :, ::-1], [cv2.IMWRITE_JPEG_QUALITY, 90])
-                frames[key].append(buf.tobytes())
+                frames[key].append(encode_jpeg(rgb, 90))
         for key, blobs in frames.items():
             rec.send_columns(
                 f"{base}/{key}",

@@ -38,6 +38,7 @@ class BoardMonitor(TaskMonitor):
             + model.body("whiteboard").pos[:2]
         )
         self._wiped = np.zeros(len(self._cells))
+        self._shown_clean = np.zeros(len(self._cells), dtype=bool)
         self._loose = False
         self._force = np.zeros(6)
 
@@ -59,8 +60,9 @@ class BoardMonitor(TaskMonitor):
             under = (np.abs(local[:, 0]) < ERASER_HALF[0]) & (np.abs(local[:, 1]) < ERASER_HALF[1])
             self._wiped[under] += self._period
         clean = self._wiped >= WIPE_TIME
-        for geom, done in zip(self._cells, clean, strict=True):
-            self._model.geom_rgba[geom][3] = 0.0 if done else 1.0
+        for i in np.nonzero(clean & ~self._shown_clean)[0]:
+            self._model.geom_rgba[self._cells[i]][3] = 0.0  # the cameras see it cleaned
+        self._shown_clean = clean
         fraction = float(clean.mean())
         self._loose |= fraction > LOOSE_FRACTION
         return TaskProgress(
