@@ -65,6 +65,17 @@ def latest_checkpoint(run: Path) -> Path | None:
         raise InputFileError(path, f"unreadable ({exc})") from None
 
 
+def checkpoint_step(run: Path) -> int:
+    """Training steps behind the newest checkpoint of ``run`` (0 when it has none)."""
+    path = run / LATEST
+    if not path.exists():
+        return 0
+    try:
+        return int(json.loads(path.read_text())["step"])
+    except (ValueError, KeyError) as exc:
+        raise InputFileError(path, f"unreadable ({exc})") from None
+
+
 def load_run_config(run: Path) -> dict:
     try:
         return json.loads((run / CONFIG).read_text())

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import torch
 
-from adapter.evaluate import evaluate, write_results
+from adapter.evaluate import TRIAL_LIMIT, evaluate, write_results
 from adapter.report import write_report
 from adapter.study import StudyConfig, run_study
 from adapter.train import TrainConfig, train_adapter
@@ -61,6 +61,8 @@ def _cmd_eval(args: argparse.Namespace) -> int:
     TASKS.create(args.task)
     if args.trials < 1:
         raise ConfigError(f"--trials must be at least 1, got {args.trials}")
+    if args.adapter and args.refiner:
+        raise ConfigError("give --adapter (VT-Bridge) or --refiner (the baseline), not both")
     json_path = Path(args.json)
     if json_path.exists():
         raise OutputExistsError(json_path)
@@ -83,6 +85,9 @@ def _cmd_eval(args: argparse.Namespace) -> int:
         method=args.method,
         latency_ticks=args.latency,
         on_trial=show,
+        refiner_run=args.refiner,
+        workers=args.workers,
+        max_duration=args.limit,
     )
     write_results([result], json_path)
     rho = "-" if result.rho_sl is None else f"{100 * result.rho_sl:.0f}%"
@@ -121,6 +126,7 @@ def _cmd_benchmark(args: argparse.Namespace) -> int:
         trials=args.trials,
         backbone_steps=args.backbone_steps,
         adapter_steps=args.adapter_steps,
+        refiner_steps=args.refiner_steps,
         workers=args.workers,
         trial_limit=args.trial_limit,
     )
@@ -184,6 +190,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--json", required=True, help="results file; must not exist")
     p.add_argument("--method", default="", help="name in the tables (default vt-bridge/backbone)")
     p.add_argument("--latency", type=int, default=0, help="backbone latency in 30 Hz ticks")
+    p.add_argument("--workers", type=int, default=1, help="trials run in this many processes")
+    p.add_argument("--limit", type=float, default=TRIAL_LIMIT, help="s per trial (the paper: 90)")
     p.set_defaults(func=_cmd_eval)
     p = sub.add_parser(
         "train-refiner",
@@ -208,6 +216,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--trials", type=int, default=defaults.trials)
     p.add_argument("--backbone-steps", type=int, default=defaults.backbone_steps)
     p.add_argument("--adapter-steps", type=int, default=defaults.adapter_steps)
+    p.add_argument("--refiner-steps", type=int, default=defaults.refiner_steps)
     p.add_argument("--workers", type=int, default=defaults.workers)
     p.add_argument("--trial-limit", type=float, default=defaults.trial_limit, help="s per trial")
     p.set_defaults(func=_cmd_benchmark)

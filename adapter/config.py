@@ -20,6 +20,9 @@ class AdapterConfig:
     """H, actions per chunk."""
     window: int = 50
     """n, force readings per window."""
+    force_patch: int = 5
+    """Consecutive force readings per force-encoder token: n / force_patch tokens (1: one token
+    per reading). Five keeps the per-step residual within 0.5 ms on this CPU."""
     d_model: int = 128
     heads: int = 4
     layers: int = 2
@@ -37,10 +40,15 @@ class AdapterConfig:
         for name in ("action_dim", "force_dim", "horizon", "window", "layers", "hidden"):
             if getattr(self, name) < 1:
                 raise ConfigError(f"{name} must be positive, got {getattr(self, name)}")
+        if self.force_patch < 1 or self.window % self.force_patch:
+            raise ConfigError(
+                f"force_patch {self.force_patch} must be a positive divisor of window {self.window}"
+            )
 
     def to_dict(self) -> dict:
         return asdict(self)
 
     @staticmethod
     def from_dict(data: dict) -> AdapterConfig:
-        return AdapterConfig(**data)
+        # Checkpoints written before force_patch existed had one token per reading.
+        return AdapterConfig(**{"force_patch": 1, **data})

@@ -7,18 +7,26 @@ limit per trial (as in the paper), a trial ends early when the strict criterion 
 from __future__ import annotations
 
 import json
+import multiprocessing as mp
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
+import torch
+
 from adapter.checkpoint import load_adapter, load_run_config
+from adapter.model import ResidualAdapter
 from adapter.policy import SlowFastPolicy
+from adapter.refiner import ChunkRefiner
 from adapter.train_refiner import load_refiner
 from dataset.action_space import Space
 from dataset.backbone import Backbone
+from dataset.backbones.registry import make_backbone
 from recorder.record import episode_id, record_episode
 from teleop.config import TeleopConfig
-from teleop.errors import OutputExistsError
+from teleop.errors import ConfigError, OutputExistsError
 from teleop.session import Episode
+from teleop.tasks.base import Task
 from teleop.tasks.registry import TASKS
 
 TRIAL_LIMIT = 90.0
@@ -70,6 +78,87 @@ class EvalResult:
         }
 
 
+@dataclass(frozen=True)
+class _Method:
+    """What a trial runs, by name, so that worker processes can load it themselves."""
+
+    task: str
+    backbone: str
+    """Backbone spec (its id): rebuilt with ``make_backbone`` in a worker."""
+    adapter_run: str | None
+    refiner_run: str | None
+    method: str
+    latency_ticks: int
+    max_duration: float
+
+
+@dataclass
+class _Loaded:
+    task: Task
+    backbone: Backbone
+    adapter: ResidualAdapter | None
+    refiner: ChunkRefiner | None
+    space: Space
+
+    @staticmethod
+    def of(m: _Method, backbone: Backbone | None = None) -> _Loaded:
+        space = Space.JOINT
+        if m.adapter_run is not None:
+            space = Space(load_run_config(Path(m.adapter_run))["manifest"]["space"])
+        return _Loaded(
+            TASKS.create(m.task),
+            backbone or make_backbone(m.backbone),
+            load_adapter(m.adapter_run) if m.adapter_run is not None else None,
+            load_refiner(m.refiner_run) if m.refiner_run is not None else None,
+            space,
+        )
+
+
+def _trial(
+    m: _Method, loaded: _Loaded, seed: int, path: Path
+) -> tuple[TrialOutcome, SlowFastPolicy]:
+    holder: dict = {}
+
+    def factory(task_, visible, seed_):
+        holder["policy"] = SlowFastPolicy(
+            loaded.backbone,
+            loaded.adapter,
+            tool=task_.tool,
+            refiner=loaded.refiner,
+            visible=visible,
+            instruction=task_.instruction,
+            seed=seed,
+            space=loaded.space,
+            latency_ticks=m.latency_ticks,
+            name=m.method,
+        )
+        return holder["policy"]
+
+    config = TeleopConfig(max_duration=m.max_duration)
+    with Episode(loaded.task, seed, config, source_factory=factory) as episode:
+        holder["policy"].cameras = (
+            (lambda ep=episode: ep.cameras.render(ep.follower.data)) if episode.cameras else None
+        )
+        summary = record_episode(episode, path, source=m.method, stop_when_strict=True)
+    r = summary.result
+    outcome = TrialOutcome(seed, r.success_strict, r.success_loose, r.duration, str(summary.path))
+    return outcome, holder["policy"]
+
+
+_worker: tuple[_Method, _Loaded] | None = None
+
+
+def _init_worker(m: _Method) -> None:
+    global _worker
+    torch.set_num_threads(1)  # one process per core
+    _worker = m, _Loaded.of(m)
+
+
+def _work(job: tuple[int, Path]) -> TrialOutcome:
+    assert _worker is not None
+    return _trial(*_worker, *job)[0]
+
+
 def evaluate(
     task: str,
     backbone: Backbone,
@@ -81,62 +170,55 @@ def evaluate(
     method: str = "",
     latency_ticks: int = 0,
     max_duration: float = TRIAL_LIMIT,
-    on_trial=None,
+    on_trial: Callable[[TrialOutcome, SlowFastPolicy | None], None] | None = None,
     refiner_run: str | Path | None = None,
+    workers: int = 1,
 ) -> EvalResult:
-    """Run ``trials`` trials (seeds seed..seed+trials-1), recording each into ``out``."""
-    task_obj = TASKS.create(task)
-    adapter = load_adapter(adapter_run) if adapter_run is not None else None
-    refiner = load_refiner(refiner_run) if refiner_run is not None else None
-    space = Space.JOINT
-    if adapter_run is not None:
-        space = Space(load_run_config(Path(adapter_run))["manifest"]["space"])
-    default = "vt-bridge" if adapter else "refiner" if refiner else "backbone"
-    method = method or default
+    """Run ``trials`` trials (seeds seed..seed+trials-1), recording each into ``out``.
+
+    With ``workers`` > 1 the trials run in that many processes, each loading the backbone by
+    its id; ``on_trial`` then gets no policy (None). Outcomes are in seed order either way.
+    """
+    if workers < 1:
+        raise ConfigError(f"--workers must be at least 1, got {workers}")
+    default = "vt-bridge" if adapter_run else "refiner" if refiner_run else "backbone"
+    m = _Method(
+        task,
+        backbone.id,
+        None if adapter_run is None else str(adapter_run),
+        None if refiner_run is None else str(refiner_run),
+        method or default,
+        latency_ticks,
+        max_duration,
+    )
+    loaded = _Loaded.of(m, backbone)  # also checks the runs before any trial
     out.mkdir(parents=True, exist_ok=True)
-    paths = [out / f"{episode_id(task, seed + i)}_{method}.mcap" for i in range(trials)]
-    for p in paths:
+    jobs = [
+        (seed + i, out / f"{episode_id(task, seed + i)}_{m.method}.mcap") for i in range(trials)
+    ]
+    for _, p in jobs:
         if p.exists():
             raise OutputExistsError(p)
-    config = TeleopConfig(max_duration=max_duration)
-    result = EvalResult(task, method)
-    for i, path in enumerate(paths):
-        trial_seed = seed + i
-        holder: dict = {}
-
-        def factory(task_, visible, seed_, holder=holder, trial_seed=trial_seed):
-            policy = SlowFastPolicy(
-                backbone,
-                adapter,
-                tool=task_.tool,
-                refiner=refiner,
-                visible=visible,
-                instruction=task_.instruction,
-                seed=trial_seed,
-                space=space,
-                latency_ticks=latency_ticks,
-                name=method,
-            )
-            holder["policy"] = policy
-            return policy
-
-        with Episode(task_obj, trial_seed, config, source_factory=factory) as episode:
-            holder["policy"].cameras = (
-                (lambda ep=episode: ep.cameras.render(ep.follower.data))
-                if episode.cameras
-                else None
-            )
-            summary = record_episode(episode, path, source=method, stop_when_strict=True)
-        r = summary.result
-        outcome = TrialOutcome(
-            trial_seed, r.success_strict, r.success_loose, r.duration, str(summary.path)
-        )
+    outcomes: list[TrialOutcome] = []
+    if workers == 1:
+        for job in jobs:
+            outcome, policy = _trial(m, loaded, *job)
+            outcomes.append(outcome)
+            if on_trial is not None:
+                on_trial(outcome, policy)
+    else:
+        ctx = mp.get_context("spawn")  # each worker makes its own GL context
+        with ctx.Pool(min(workers, trials), initializer=_init_worker, initargs=(m,)) as pool:
+            for outcome in pool.imap_unordered(_work, jobs):
+                outcomes.append(outcome)
+                if on_trial is not None:
+                    on_trial(outcome, None)
+    result = EvalResult(task, m.method)
+    for outcome in sorted(outcomes, key=lambda o: o.seed):
         result.outcomes.append(outcome)
         result.trials += 1
-        result.n_strict += r.success_strict
-        result.n_loose += r.success_loose
-        if on_trial is not None:
-            on_trial(outcome, holder["policy"])
+        result.n_strict += outcome.strict
+        result.n_loose += outcome.loose
     return result
 
 

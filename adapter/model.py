@@ -1,11 +1,11 @@
 """The residual adapter (the paper's Methods): a_res = MLP([z_a; z_f; e_k; a_k]).
 
 z_a encodes the whole chunk once (cache it for the chunk's H steps); z_f encodes the latest
-force window every step; e_k embeds the step index k, because the cached z_a alone cannot say
-which step is being refined; a_k is the nominal action of that step. Inputs are normalised
-with the dataset statistics; the output is bounded, a_res = scale * tanh(y), with a
-per-dimension scale from the data, and its last layer starts at zero: an untrained adapter is
-the identity (a_exe = a_k).
+force window every step, five consecutive readings to a token; e_k embeds the step index k,
+because the cached z_a alone cannot say which step is being refined; a_k is the nominal action
+of that step. Inputs are normalised with the dataset statistics; the output is bounded,
+a_res = scale * tanh(y), with a per-dimension scale from the data, and its last layer starts at
+zero: an untrained adapter is the identity (a_exe = a_k).
 """
 
 from __future__ import annotations
@@ -17,13 +17,15 @@ from adapter.config import AdapterConfig
 
 
 class SequenceEncoder(nn.Module):
-    """Linear embedding, a CLS token, learned positions and a transformer encoder."""
+    """Linear embedding of patches of ``patch`` consecutive rows, a CLS token, learned
+    positions and a transformer encoder."""
 
-    def __init__(self, in_dim: int, length: int, cfg: AdapterConfig) -> None:
+    def __init__(self, in_dim: int, length: int, cfg: AdapterConfig, patch: int = 1) -> None:
         super().__init__()
-        self.embed = nn.Linear(in_dim, cfg.d_model)
+        self.patch = patch
+        self.embed = nn.Linear(in_dim * patch, cfg.d_model)
         self.cls = nn.Parameter(torch.zeros(1, 1, cfg.d_model))
-        self.position = nn.Parameter(torch.randn(1, length + 1, cfg.d_model) * 0.02)
+        self.position = nn.Parameter(torch.randn(1, length // patch + 1, cfg.d_model) * 0.02)
         layer = nn.TransformerEncoderLayer(
             cfg.d_model,
             cfg.heads,
@@ -37,8 +39,27 @@ class SequenceEncoder(nn.Module):
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         """(B, L, in_dim) normalised -> (B, d_model), the CLS output."""
+        x = x.reshape(x.shape[0], x.shape[1] // self.patch, x.shape[2] * self.patch)
         tokens = torch.cat([self.cls.expand(x.shape[0], -1, -1), self.embed(x)], dim=1)
-        return self.norm(self.encoder(tokens + self.position)[:, 0])
+        tokens = tokens + self.position
+        *early, last = self.encoder.layers
+        for layer in early:
+            tokens = layer(tokens)
+        return self.norm(_cls_only(last, tokens))
+
+
+def _cls_only(layer: nn.TransformerEncoderLayer, tokens: torch.Tensor) -> torch.Tensor:
+    """A pre-norm encoder layer evaluated for the CLS query alone, (B, L, d) -> (B, d).
+
+    Nothing reads the last layer's other L - 1 outputs, so computing them (L queries and L
+    feed-forward rows) is wasted work: this gives the same CLS output at about 1/L of that
+    layer's query and feed-forward cost, and the same gradients.
+    """
+    h = layer.norm1(tokens)
+    attended = layer.self_attn(h[:, :1], h, h, need_weights=False)[0]
+    x = tokens[:, :1] + layer.dropout1(attended)
+    ff = layer.linear2(layer.dropout(layer.activation(layer.linear1(layer.norm2(x)))))
+    return (x + layer.dropout2(ff))[:, 0]
 
 
 class ResidualAdapter(nn.Module):
@@ -46,7 +67,7 @@ class ResidualAdapter(nn.Module):
         super().__init__()
         self.cfg = cfg
         self.action_encoder = SequenceEncoder(cfg.action_dim, cfg.horizon, cfg)
-        self.force_encoder = SequenceEncoder(cfg.force_dim, cfg.window, cfg)
+        self.force_encoder = SequenceEncoder(cfg.force_dim, cfg.window, cfg, cfg.force_patch)
         self.step_embedding = nn.Embedding(cfg.horizon, cfg.step_dim) if cfg.step_dim else None
         width = 2 * cfg.d_model + cfg.step_dim + cfg.action_dim
         self.decoder = nn.Sequential(

@@ -14,6 +14,7 @@ import shutil
 from dataclasses import dataclass
 from pathlib import Path
 
+from adapter.checkpoint import checkpoint_step
 from adapter.evaluate import EvalResult, evaluate
 from adapter.report import render_report
 from adapter.train import TrainConfig, train_adapter
@@ -24,7 +25,8 @@ from dataset.backbones.registry import make_backbone
 from dataset.export import export
 from dataset.residual_config import ResidualConfig
 from dataset.residuals import build_residuals
-from recorder.record import record_many
+from recorder.record import record_many, targets
+from recorder.writer import PARTIAL_SUFFIX
 from teleop.config import TeleopConfig
 
 DEMO_SEED = 1000
@@ -43,7 +45,8 @@ class StudyConfig:
     demos: int = 50
     trials: int = 20
     backbone_steps: int = 3000
-    adapter_steps: int = 2000
+    adapter_steps: int = 10000
+    refiner_steps: int = 3000
     workers: int = 2
     trial_limit: float = 90.0
 
@@ -54,8 +57,12 @@ def run_study(out: Path, cfg: StudyConfig, log=print) -> Path:
     for task in cfg.tasks:
         base = out / task
         demos = base / "demos"
-        if not any(demos.glob("*.mcap")):
-            log(f"[{task}] recording {cfg.demos} demos")
+        missing = len(targets(demos, task, DEMO_SEED, cfg.demos, skip_finished=True))
+        if missing:
+            for partial in sorted(demos.glob(f"*{PARTIAL_SUFFIX}")):
+                log(f"[{task}] {partial}: an interrupted recording, discarded and recorded again")
+                partial.unlink()
+            log(f"[{task}] recording {missing} of {cfg.demos} demos")
             record_many(
                 task,
                 cfg.demos,
@@ -65,6 +72,7 @@ def run_study(out: Path, cfg: StudyConfig, log=print) -> Path:
                 TeleopConfig(),
                 lambda s: None,
                 lambda dt: None,
+                skip_finished=True,
             )
         lerobot = base / "lerobot"
         if not lerobot.exists():
@@ -96,7 +104,7 @@ def run_study(out: Path, cfg: StudyConfig, log=print) -> Path:
                     log=log,
                 )
             run = base / f"adapter_{target.value}"
-            if not (run / "latest.json").exists():
+            if checkpoint_step(run) < cfg.adapter_steps:
                 log(f"[{task}] training the adapter ({target.value}, {cfg.adapter_steps} steps)")
                 train_adapter(
                     res,
@@ -107,13 +115,13 @@ def run_study(out: Path, cfg: StudyConfig, log=print) -> Path:
                 )
             runs[target] = run
         refiner = base / "refiner"
-        if not (refiner / "latest.json").exists():
-            log(f"[{task}] training the refiner ({cfg.adapter_steps} steps)")
-            shutil.rmtree(refiner, ignore_errors=True)
+        if checkpoint_step(refiner) < cfg.refiner_steps:
+            log(f"[{task}] training the refiner ({cfg.refiner_steps} steps)")
+            shutil.rmtree(refiner, ignore_errors=True)  # it does not resume: start again
             train_refiner(
                 base / "residuals_desired",
                 refiner,
-                RefinerTrainConfig(steps=cfg.adapter_steps),
+                RefinerTrainConfig(steps=cfg.refiner_steps),
                 progress=False,
             )
         methods = (
@@ -138,6 +146,7 @@ def run_study(out: Path, cfg: StudyConfig, log=print) -> Path:
                 method=method,
                 max_duration=cfg.trial_limit,
                 refiner_run=refiner_run,
+                workers=cfg.workers,
             )
             path.write_text(json.dumps([result.to_dict()], indent=1))
             results.append(result)

@@ -26,8 +26,9 @@ from teleop.errors import ConfigError, InputFileError, OutputExistsError
 
 @dataclass(frozen=True)
 class TrainConfig:
-    steps: int = 2000
-    """Sized for about 10 minutes on a 2-core CPU at the default batch (128 samples)."""
+    steps: int = 10000
+    """Sized for about 10 minutes on a 2-core CPU at the default batch (128 samples): about
+    18 steps/s."""
     chunks_per_batch: int = 16
     steps_per_chunk: int = 8
     """Batch size = chunks_per_batch * steps_per_chunk samples."""

@@ -1,6 +1,8 @@
 """Adapter speed: parameter count; per-chunk encoding and per-step residual latency at batch 1
 on 1 and 2 CPU threads, eager (inference mode) and TorchScript (traced, frozen), against the
-paper's 0.4 ms (encoding) and 0.7 ms (residual) on an RTX 3090; training throughput.
+paper's 0.4 ms (encoding) and 0.7 ms (residual) on an RTX 3090 and against the same adapter
+with one force token per reading (the baseline, measured in the same run); training
+throughput.
 
 Run: ``uv run python benchmarks/adapter_speed.py``.
 """
@@ -44,10 +46,9 @@ class _Residual(torch.nn.Module):
         return self.m.residual(z, forces, step, action)
 
 
-def main() -> None:
-    cfg = AdapterConfig()
+def _latencies(cfg: AdapterConfig) -> dict[tuple[int, str], tuple[float, float]]:
+    """(threads, path) -> (encode ms, residual ms) at batch 1."""
     model = ResidualAdapter(cfg).eval()
-    print(f"parameters: {parameter_count(model):,} (paper: 0.98M)")
     chunk = torch.randn(1, cfg.horizon, cfg.action_dim)
     forces = torch.randn(1, cfg.window, cfg.force_dim)
     step = torch.tensor([7])
@@ -59,25 +60,39 @@ def main() -> None:
         residual_ts = torch.jit.freeze(
             torch.jit.trace(_Residual(model).eval(), (z, forces, step, action))
         )
-    print(
-        f"{'threads':>7} {'path':>12} {'encode ms':>10} {'residual ms':>12} "
-        f"{'vs paper enc':>13} {'vs paper res':>13}"
-    )
+    out = {}
     for threads in (1, 2):
         torch.set_num_threads(threads)
         with torch.inference_mode():
-            enc = _time(lambda: model.encode_chunk(chunk))
-            res = _time(lambda: model.residual(z, forces, step, action))
-        print(
-            f"{threads:>7} {'eager':>12} {enc:10.3f} {res:12.3f} "
-            f"{enc / PAPER_ENCODE_MS:13.2f} {res / PAPER_RESIDUAL_MS:13.2f}"
-        )
+            out[threads, "eager"] = (
+                _time(lambda: model.encode_chunk(chunk)),
+                _time(lambda: model.residual(z, forces, step, action)),
+            )
         with torch.no_grad():
-            enc = _time(lambda: encode_ts(chunk))
-            res = _time(lambda: residual_ts(z, forces, step, action))
+            out[threads, "torchscript"] = (
+                _time(lambda: encode_ts(chunk)),
+                _time(lambda: residual_ts(z, forces, step, action)),
+            )
+    return out
+
+
+def main() -> None:
+    cfg = AdapterConfig()
+    per_reading = AdapterConfig(force_patch=1)
+    print(
+        f"parameters: {parameter_count(ResidualAdapter(cfg)):,} (paper: 0.98M); "
+        f"one token per force reading: {parameter_count(ResidualAdapter(per_reading)):,}"
+    )
+    base, fast = _latencies(per_reading), _latencies(cfg)
+    print(
+        f"{'threads':>7} {'path':>12} {'encode ms':>10} {'residual ms':>12} "
+        f"{'vs paper enc':>13} {'vs paper res':>13} {'res, 1 token/reading':>21} {'ratio':>6}"
+    )
+    for key, (enc, res) in fast.items():
+        threads, path = key
         print(
-            f"{threads:>7} {'torchscript':>12} {enc:10.3f} {res:12.3f} "
-            f"{enc / PAPER_ENCODE_MS:13.2f} {res / PAPER_RESIDUAL_MS:13.2f}"
+            f"{threads:>7} {path:>12} {enc:10.3f} {res:12.3f} {enc / PAPER_ENCODE_MS:13.2f} "
+            f"{res / PAPER_RESIDUAL_MS:13.2f} {base[key][1]:21.3f} {res / base[key][1]:6.2f}"
         )
     torch.set_num_threads(2)
     train_model = ResidualAdapter(cfg).train()

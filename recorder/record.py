@@ -84,12 +84,19 @@ def record_episode(
         return RecordedSummary(final, episode.result, writer.bytes_written / 1e6)
 
 
-def targets(out: Path, task: str, seed: int, episodes: int) -> list[tuple[int, Path]]:
-    """(seed, path) per episode; refuses paths that exist already, before any work."""
+def targets(
+    out: Path, task: str, seed: int, episodes: int, skip_finished: bool = False
+) -> list[tuple[int, Path]]:
+    """(seed, path) per episode; refuses paths that exist already, before any work.
+
+    ``skip_finished`` drops the episodes whose finished file exists instead (resuming a set).
+    """
     pairs = [
         (episode_seed(seed, i), out / f"{episode_id(task, episode_seed(seed, i))}.mcap")
         for i in range(episodes)
     ]
+    if skip_finished:
+        pairs = [(s, path) for s, path in pairs if not path.exists()]
     for _, path in pairs:
         for existing in (path, partial_path(path)):
             if existing.exists():
@@ -130,15 +137,17 @@ def record_many(
     config: TeleopConfig,
     on_episode: Callable[[RecordedSummary], None],
     on_sim_time: Callable[[float], None],
+    skip_finished: bool = False,
 ) -> list[RecordedSummary]:
-    """Record ``episodes`` episodes into ``out`` with ``workers`` processes."""
+    """Record ``episodes`` episodes into ``out`` with ``workers`` processes (with
+    ``skip_finished``, only those whose file does not exist yet)."""
     TASKS.create(task)
     if episodes < 1:
         raise ConfigError(f"--episodes must be at least 1, got {episodes}")
     if workers < 1:
         raise ConfigError(f"--workers must be at least 1, got {workers}")
     out.mkdir(parents=True, exist_ok=True)
-    jobs = [(task, s, p, config) for s, p in targets(out, task, seed, episodes)]
+    jobs = [(task, s, p, config) for s, p in targets(out, task, seed, episodes, skip_finished)]
     summaries: list[RecordedSummary] = []
     if workers == 1:
         for task_name, s, p, cfg in jobs:

@@ -6,6 +6,7 @@ import torch
 
 from adapter.config import AdapterConfig
 from adapter.model import ResidualAdapter, parameter_count
+from teleop.errors import ConfigError
 
 
 def test_default_has_0_98m_parameters_within_2_percent() -> None:
@@ -82,3 +83,20 @@ def test_without_the_step_input_the_decoder_cannot_tell_steps_apart() -> None:
         out = model(chunk, torch.zeros(2, dtype=torch.long), forces, torch.tensor([3, 40]))
     assert torch.allclose(out[0], out[1])
     assert np.isfinite(out.numpy()).all()
+
+
+@pytest.mark.parametrize("patch", [1, 5])
+def test_cls_only_last_layer_matches_the_full_encoder(patch: int) -> None:
+    cfg = AdapterConfig(force_patch=patch)
+    encoder = ResidualAdapter(cfg).force_encoder.eval()
+    x = torch.randn(3, cfg.window, cfg.force_dim)
+    tokens = x.reshape(3, cfg.window // patch, cfg.force_dim * patch)
+    tokens = torch.cat([encoder.cls.expand(3, -1, -1), encoder.embed(tokens)], dim=1)
+    with torch.no_grad():
+        full = encoder.norm(encoder.encoder(tokens + encoder.position)[:, 0])
+        assert torch.allclose(encoder(x), full, atol=1e-5)
+
+
+def test_force_patches_must_divide_the_window() -> None:
+    with pytest.raises(ConfigError, match="divisor of window 50"):
+        AdapterConfig(force_patch=7)

@@ -141,17 +141,15 @@ def test_refiner_trains_refines_and_runs_in_eval(adapter_run, tmp_path) -> None:
     refiner = load_refiner(tmp_path / "r2")
     refined = refiner.refine(a0, torch.zeros(2, 7))
     assert refined.shape == a0.shape and not torch.equal(refined, a0)
-    result = evaluate(
-        "pump_bottle",
-        HoldBackbone(50),
-        None,
-        1,
-        950,
-        tmp_path / "trials",
-        max_duration=1.0,
-        refiner_run=tmp_path / "r2",
-    )
-    assert result.method == "refiner" and result.trials == 1
+    args = ["eval", "--task", "pump_bottle", "--backbone", "hold:50", "--refiner"]
+    args += [str(tmp_path / "r2"), "--trials", "2", "--seed", "950", "--workers", "2"]
+    args += ["--out", str(tmp_path / "trials"), "--json", str(tmp_path / "r.json")]
+    assert main([*args, "--limit", "1.0"]) == 0
+    entry = json.loads((tmp_path / "r.json").read_text())[0]
+    assert entry["method"] == "refiner" and [o["seed"] for o in entry["outcomes"]] == [950, 951]
+    for outcome in entry["outcomes"]:
+        ep = read_episode(outcome["file"], images=False)
+        assert ep.complete and ep.header.source == "refiner" and ep.time[-1] <= 1.0
 
 
 def test_cartesian_adapter_drives_the_follower_through_ik(exported, tmp_path) -> None:

@@ -10,6 +10,7 @@ def test_tiny_study_writes_the_tables(tmp_path) -> None:
         trials=1,
         backbone_steps=2,
         adapter_steps=2,
+        refiner_steps=2,
         workers=1,
         trial_limit=1.0,
     )

@@ -13,6 +13,7 @@ from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 
 from recorder.reader import read_episode
+from recorder.record import targets
 from recorder.recover import recover
 from recorder.ros2_types import TOPICS, Topic
 from recorder.verify import verify_file
@@ -57,6 +58,17 @@ def test_output_that_exists_is_refused(recorded) -> None:
     path, _ = recorded
     with pytest.raises(OutputExistsError):
         EpisodeWriter(path, read_episode(path, images=False).header)
+
+
+def test_a_set_resumes_past_finished_episodes_but_not_partial_ones(tmp_path) -> None:
+    pairs = targets(tmp_path, "pump_bottle", 10, 3)
+    pairs[0][1].touch()
+    with pytest.raises(OutputExistsError):
+        targets(tmp_path, "pump_bottle", 10, 3)
+    assert targets(tmp_path, "pump_bottle", 10, 3, skip_finished=True) == pairs[1:]
+    partial_path(pairs[1][1]).touch()
+    with pytest.raises(OutputExistsError, match="partial"):
+        targets(tmp_path, "pump_bottle", 10, 3, skip_finished=True)
 
 
 @pytest.mark.parametrize("fraction", [0.5, 0.7, 0.9])
