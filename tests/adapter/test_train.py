@@ -146,6 +146,7 @@ def test_ablation_the_decoder_needs_the_step_index(tmp_path) -> None:
     with_step = train_adapter(data, tmp_path / "with", cfg, SMALL, progress=False)
     without = AdapterConfig(**{**SMALL.__dict__, "step_dim": 0})
     no_step = train_adapter(data, tmp_path / "without", cfg, without, progress=False)
+    print(f"step ablation, val loss: {with_step['val_loss']:.3f} / {no_step['val_loss']:.3f}")
     assert with_step["val_loss"] < 0.3 * no_step["val_loss"], (with_step, no_step)
 
 
