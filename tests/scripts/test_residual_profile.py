@@ -1,0 +1,34 @@
+"""scripts/residual_profile.py: the z component of residual targets, by contact torque."""
+
+import importlib.util
+from pathlib import Path
+
+from dataset.backbones.hold import HoldBackbone
+from dataset.residual_config import ResidualConfig
+from dataset.residuals import build_residuals
+
+SCRIPT = Path(__file__).parents[2] / "scripts" / "residual_profile.py"
+
+
+def _script():
+    spec = importlib.util.spec_from_file_location("residual_profile", SCRIPT)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_desired_targets_press_deeper_than_the_held_state(exported, tmp_path, capsys) -> None:
+    res = tmp_path / "res"
+    build_residuals(
+        exported, HoldBackbone(), res, ResidualConfig(stride=2), progress=False, log=print
+    )
+    script = _script()
+    dz, torque = script.z_residuals(res, every=1)
+    assert len(dz) == len(torque) > 10
+    # Holding the measured state while the operator presses: the desired pose is below it.
+    assert dz.mean() < -0.005 and (torque > 0).all()
+    capsys.readouterr()
+    assert script.main([str(res), "--bins", "3"]) == 0
+    assert len(capsys.readouterr().out.splitlines()) == 4
+    assert script.main([str(tmp_path / "nothing")]) == 2
+    assert "nothing" in capsys.readouterr().err
