@@ -32,3 +32,13 @@ def test_desired_targets_press_deeper_than_the_held_state(exported, tmp_path, ca
     assert len(capsys.readouterr().out.splitlines()) == 4
     assert script.main([str(tmp_path / "nothing")]) == 2
     assert "nothing" in capsys.readouterr().err
+
+
+def test_trials_against_a_recomputed_backbone(recordings, capsys) -> None:
+    script = _script()
+    paths = sorted(recordings.glob("*.mcap"))
+    dz, torque = script.trial_residuals(paths, HoldBackbone(50))
+    assert len(dz) == len(torque) > 10 and dz.mean() < -0.005  # the operator presses down
+    args = ["--trials", *map(str, paths), "--backbone", "hold:50", "--edges", "0", "5", "100"]
+    assert script.main(args) == 0
+    assert len(capsys.readouterr().out.splitlines()) in (2, 3)
