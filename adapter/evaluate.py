@@ -22,9 +22,11 @@ from adapter.train_refiner import load_refiner
 from dataset.action_space import Space
 from dataset.backbone import Backbone
 from dataset.backbones.registry import make_backbone
+from recorder.reader import read_episode
 from recorder.record import episode_id, record_episode
+from recorder.writer import partial_path
 from teleop.config import TeleopConfig
-from teleop.errors import ConfigError, OutputExistsError
+from teleop.errors import ConfigError, InputFileError, OutputExistsError
 from teleop.session import Episode
 from teleop.tasks.base import Task
 from teleop.tasks.registry import TASKS
@@ -145,6 +147,15 @@ def _trial(
     return outcome, holder["policy"]
 
 
+def _recorded_outcome(seed: int, path: Path) -> TrialOutcome:
+    outcome = read_episode(path, images=False).outcome
+    if outcome is None:
+        raise InputFileError(path, "an incomplete trial recording (no outcome)")
+    return TrialOutcome(
+        seed, outcome.success_strict, outcome.success_loose, outcome.duration, str(path)
+    )
+
+
 _worker: tuple[_Method, _Loaded] | None = None
 
 
@@ -173,11 +184,14 @@ def evaluate(
     on_trial: Callable[[TrialOutcome, SlowFastPolicy | None], None] | None = None,
     refiner_run: str | Path | None = None,
     workers: int = 1,
+    resume: bool = False,
 ) -> EvalResult:
     """Run ``trials`` trials (seeds seed..seed+trials-1), recording each into ``out``.
 
     With ``workers`` > 1 the trials run in that many processes, each loading the backbone by
     its id; ``on_trial`` then gets no policy (None). Outcomes are in seed order either way.
+    ``resume`` reads the outcome of trials already recorded in ``out`` instead of refusing
+    them (an interrupted trial's ``.partial`` file is still refused).
     """
     if workers < 1:
         raise ConfigError(f"--workers must be at least 1, got {workers}")
@@ -196,19 +210,22 @@ def evaluate(
     jobs = [
         (seed + i, out / f"{episode_id(task, seed + i)}_{m.method}.mcap") for i in range(trials)
     ]
-    for _, p in jobs:
-        if p.exists():
-            raise OutputExistsError(p)
     outcomes: list[TrialOutcome] = []
+    for job in list(jobs):
+        if job[1].exists() and resume:
+            outcomes.append(_recorded_outcome(*job))
+            jobs.remove(job)
+        elif job[1].exists() or partial_path(job[1]).exists():
+            raise OutputExistsError(job[1] if job[1].exists() else partial_path(job[1]))
     if workers == 1:
         for job in jobs:
             outcome, policy = _trial(m, loaded, *job)
             outcomes.append(outcome)
             if on_trial is not None:
                 on_trial(outcome, policy)
-    else:
+    elif jobs:
         ctx = mp.get_context("spawn")  # each worker makes its own GL context
-        with ctx.Pool(min(workers, trials), initializer=_init_worker, initargs=(m,)) as pool:
+        with ctx.Pool(min(workers, len(jobs)), initializer=_init_worker, initargs=(m,)) as pool:
             for outcome in pool.imap_unordered(_work, jobs):
                 outcomes.append(outcome)
                 if on_trial is not None:

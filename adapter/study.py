@@ -135,6 +135,9 @@ def run_study(out: Path, cfg: StudyConfig, log=print) -> Path:
             if path.exists():
                 results.append(_load(path, task, method))
                 continue
+            for partial in sorted((base / "trials").glob(f"*_{method}.mcap{PARTIAL_SUFFIX}")):
+                log(f"[{task}] {partial}: an interrupted trial, discarded and run again")
+                partial.unlink()
             log(f"[{task}] evaluating {method} ({cfg.trials} trials)")
             result = evaluate(
                 task,
@@ -147,6 +150,7 @@ def run_study(out: Path, cfg: StudyConfig, log=print) -> Path:
                 max_duration=cfg.trial_limit,
                 refiner_run=refiner_run,
                 workers=cfg.workers,
+                resume=True,
             )
             path.write_text(json.dumps([result.to_dict()], indent=1))
             results.append(result)

@@ -84,6 +84,30 @@ def test_backbone_alone_holds_still(tmp_path) -> None:
     assert np.abs(ep.q_des - ep.q_des[0]).max() < 1e-3
 
 
+def test_eval_resumes_past_recorded_trials_but_not_partial_ones(tmp_path) -> None:
+    def run(trials: int, resume: bool):
+        return evaluate(
+            "flip_rocker_switch",
+            HoldBackbone(),
+            None,
+            trials,
+            seed=910,
+            out=tmp_path,
+            max_duration=0.5,
+            resume=resume,
+        )
+
+    first = run(1, resume=False)
+    again = run(2, resume=True)
+    assert again.outcomes[0] == first.outcomes[0] and [o.seed for o in again.outcomes] == [910, 911]
+    with pytest.raises(OutputExistsError):
+        run(2, resume=False)
+    partial = tmp_path / "flip_rocker_switch_000912_backbone.mcap.partial"
+    partial.write_bytes(b"")
+    with pytest.raises(OutputExistsError, match="partial"):
+        run(3, resume=True)
+
+
 def test_report_renders_both_tables(tmp_path) -> None:
     entries = [
         {"task": "pump_bottle", "method": "backbone", "trials": 20, "n_strict": 1, "n_loose": 15},
