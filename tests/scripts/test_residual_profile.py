@@ -1,20 +1,14 @@
 """scripts/residual_profile.py: the z component of residual targets, by contact torque."""
 
-import importlib.util
-from pathlib import Path
-
 from dataset.backbones.hold import HoldBackbone
 from dataset.residual_config import ResidualConfig
 from dataset.residuals import build_residuals
 
-SCRIPT = Path(__file__).parents[2] / "scripts" / "residual_profile.py"
+from .helpers import load_script
 
 
 def _script():
-    spec = importlib.util.spec_from_file_location("residual_profile", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_script("residual_profile")
 
 
 def test_desired_targets_press_deeper_than_the_held_state(exported, tmp_path, capsys) -> None:

@@ -1,21 +1,16 @@
 """scripts/trial_forces.py: contact figures read back from recorded episodes."""
 
-import importlib.util
 import json
 import re
-from pathlib import Path
 
 import pytest
 
-SCRIPT = Path(__file__).parents[2] / "scripts" / "trial_forces.py"
+from .helpers import load_script
 
 
 @pytest.fixture(scope="module")
 def trial_forces():
-    spec = importlib.util.spec_from_file_location("trial_forces", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_script("trial_forces")
 
 
 def test_figures_of_a_pressing_demo(trial_forces, recordings, capsys) -> None:
