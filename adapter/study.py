@@ -44,7 +44,7 @@ class StudyConfig:
     )
     demos: int = 50
     trials: int = 20
-    backbone_steps: int = 3000
+    backbone_steps: int = 6000
     adapter_steps: int = 10000
     refiner_steps: int = 3000
     workers: int = 2

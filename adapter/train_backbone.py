@@ -22,8 +22,8 @@ from teleop.errors import InputFileError, OutputExistsError
 
 @dataclass(frozen=True)
 class BackboneTrainConfig:
-    steps: int = 3000
-    """About 10 minutes on this CPU at the default size."""
+    steps: int = 6000
+    """About 9 minutes on this CPU at the default size (measured: 6,000 steps in 8 min 49 s)."""
     batch_size: int = 64
     lr: float = 1e-4
     chunk_size: int = 50
