@@ -24,7 +24,7 @@ from adapter.model import ResidualAdapter
 from adapter.refiner import ChunkRefiner
 from dataset.action_space import ChunkKinematics, Space
 from dataset.backbone import Backbone
-from dataset.features import ENV_STATE, PERCEPTION_NOISE, STATE, image_key
+from dataset.features import ENV_STATE, PERCEPTION_NOISE, STATE, image_key, joint_state
 from teleop.command_source import CommandSource, FollowerReadout, JointCommand
 from teleop.errors import ConfigError
 from teleop.panda_model import ToolSpec
@@ -98,7 +98,7 @@ class SlowFastPolicy(CommandSource):
     def _observation(self, follower: FollowerReadout) -> dict:
         q = np.asarray(follower.q)
         obs: dict = {
-            STATE: np.concatenate([q[:7], [q[7:9].mean()]]),
+            STATE: joint_state(q),
             ENV_STATE: self.visible + self.rng.normal(0.0, PERCEPTION_NOISE, 2),
             "task": self.instruction,
         }

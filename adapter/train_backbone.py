@@ -17,7 +17,8 @@ import torch
 from tqdm import tqdm
 
 from dataset.features import ACTION, ENV_STATE, STATE
-from teleop.errors import InputFileError, OutputExistsError
+from dataset.lerobot_root import open_dataset
+from teleop.errors import OutputExistsError
 
 
 @dataclass(frozen=True)
@@ -73,7 +74,6 @@ def train_backbone(
     repo_id: str = "local/vtb",
     progress: bool = True,
 ) -> dict:
-    from lerobot.datasets.lerobot_dataset import LeRobotDataset
     from lerobot.policies.act.configuration_act import ACTConfig
     from lerobot.policies.factory import make_policy, make_pre_post_processors
     from lerobot.utils.feature_utils import dataset_to_policy_features
@@ -81,10 +81,8 @@ def train_backbone(
     root, out = Path(root), Path(out)
     if out.exists():
         raise OutputExistsError(out)
-    if not (root / "meta/info.json").exists():
-        raise InputFileError(root, "not a LeRobot dataset (no meta/info.json)")
+    ds = open_dataset(root, repo_id)
     torch.manual_seed(cfg.seed)
-    ds = LeRobotDataset(repo_id, root=root, video_backend="pyav")
     feats = dataset_to_policy_features(ds.meta.features)
     act = ACTConfig(
         chunk_size=cfg.chunk_size,

@@ -30,6 +30,12 @@ EE_POSE_DESIRED = "ee_pose_desired"
 CAPTURE_TIME = "capture_time"
 
 
+def joint_state(q: np.ndarray) -> np.ndarray:
+    """observation.state from measured joints (..., 9): 7 arm joints, rad, and the mean finger
+    position, m -> (..., 8)."""
+    return np.concatenate([q[..., :7], q[..., 7:9].mean(axis=-1, keepdims=True)], axis=-1)
+
+
 def image_key(camera: str) -> str:
     return f"observation.images.{camera}"
 
@@ -90,7 +96,7 @@ def episode_frames(episode: RecordedEpisode) -> EpisodeFrames:
     )
     f32 = np.float32
     values = {
-        STATE: np.column_stack([episode.q[:, :7], episode.q[:, 7:9].mean(axis=1)]).astype(f32),
+        STATE: joint_state(episode.q).astype(f32),
         ENV_STATE: env.astype(f32),
         WRENCH: episode.wrench_ext.astype(f32),
         EFFORT: episode.tau_ext.astype(f32),

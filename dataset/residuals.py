@@ -22,10 +22,11 @@ from dataset.action_space import (
 )
 from dataset.backbone import Backbone
 from dataset.features import ACTION, EE_POSE, EE_POSE_DESIRED, EFFORT, STATE, WRENCH
+from dataset.lerobot_root import open_dataset
 from dataset.residual_config import ResidualConfig
 from dataset.residual_store import MANIFEST, STATS, ResidualEpisode
 from dataset.sources import read_sources
-from teleop.errors import ConfigError, InputFileError, OutputExistsError
+from teleop.errors import ConfigError, OutputExistsError
 from teleop.tasks.registry import TASKS
 
 
@@ -145,19 +146,15 @@ def build_residuals(
     log: Callable[[str], None] = print,
 ) -> dict:
     """Write the residual dataset of every episode in ``root``; returns the manifest."""
-    from lerobot.datasets.lerobot_dataset import LeRobotDataset
-
     root, out = Path(root), Path(out)
     if out.exists():
         raise OutputExistsError(out)
-    if not (root / "meta/info.json").exists():
-        raise InputFileError(root, "not a LeRobot dataset (no meta/info.json)")
     if backbone.horizon < config.horizon:
         raise ConfigError(
             f"backbone {backbone.id} predicts {backbone.horizon} steps, "
             f"--horizon asks for {config.horizon}"
         )
-    ds = LeRobotDataset(repo_id, root=root, video_backend="pyav")
+    ds = open_dataset(root, repo_id)
     sources = read_sources(root)
     tasks = sorted({s.episode_id.rsplit("_", 1)[0] for s in sources}) or ["pump_bottle"]
     kinematics = None

@@ -26,7 +26,7 @@ from dataset.action_space import ChunkKinematics
 from dataset.backbone import Backbone
 from dataset.backbones.registry import make_backbone
 from dataset.contact import ContactDetector
-from dataset.features import ENV_STATE, STATE
+from dataset.features import ENV_STATE, STATE, joint_state
 from dataset.residual_store import MANIFEST, ResidualEpisode, read_json
 from recorder.reader import read_episode
 from teleop.errors import VtbError
@@ -73,7 +73,7 @@ def trial_residuals(paths: list[Path], backbone: Backbone) -> tuple[np.ndarray, 
         contact = detect(ep.wrench_ext)
         for i in range(0, len(ep), h):
             obs = {
-                STATE: np.concatenate([ep.q[i, :7], [ep.q[i, 7:9].mean()]]),
+                STATE: joint_state(ep.q[i]),
                 ENV_STATE: visible,
                 "task": ep.header.instruction,
             }

@@ -8,20 +8,13 @@ import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
+from dataset.lerobot_root import open_dataset
 from recorder.messages import encode_jpeg
-from teleop.errors import ConfigError, InputFileError, OutputExistsError
+from teleop.errors import ConfigError, OutputExistsError
 from viewer.rerun_log import TIMELINE
 from viewer.view import APPLICATION_ID
 
 BOOKKEEPING = {"timestamp", "frame_index", "episode_index", "index", "task_index"}
-
-
-def _open(root: Path, repo_id: str):
-    from lerobot.datasets.lerobot_dataset import LeRobotDataset
-
-    if not (root / "meta/info.json").exists():
-        raise InputFileError(root, "not a LeRobot dataset (no meta/info.json)")
-    return LeRobotDataset(repo_id, root=root, video_backend="pyav")
 
 
 def save_dataset_view(
@@ -36,7 +29,7 @@ def save_dataset_view(
     root, out = Path(root), Path(out)
     if out.exists():
         raise OutputExistsError(out)
-    ds = _open(root, repo_id)
+    ds = open_dataset(root, repo_id)
     total = ds.meta.total_episodes
     if not 0 <= episode < total:
         raise ConfigError(f"--episode must be in 0..{total - 1}, got {episode}")
