@@ -21,7 +21,6 @@ import numpy as np
 import torch
 
 from adapter.model import ResidualAdapter
-from adapter.refiner import ChunkRefiner
 from dataset.action_space import ChunkKinematics, Space
 from dataset.backbone import Backbone
 from dataset.features import ENV_STATE, PERCEPTION_NOISE, STATE, image_key, joint_state
@@ -40,7 +39,6 @@ class SlowFastPolicy(CommandSource):
         adapter: ResidualAdapter | None,
         *,
         tool: ToolSpec,
-        refiner: ChunkRefiner | None = None,
         visible: dict[str, float],
         instruction: str,
         seed: int,
@@ -49,9 +47,7 @@ class SlowFastPolicy(CommandSource):
         cameras: Callable[[], dict[str, np.ndarray]] | None = None,
         name: str = "vt-bridge",
     ) -> None:
-        if adapter is not None and refiner is not None:
-            raise ConfigError("give either an adapter (VT-Bridge) or a refiner, not both")
-        self.backbone, self.adapter, self.refiner = backbone, adapter, refiner
+        self.backbone, self.adapter = backbone, adapter
         self.space = space
         self.kinematics = ChunkKinematics(tool)
         model = self.kinematics.dynamics.model
@@ -127,8 +123,7 @@ class SlowFastPolicy(CommandSource):
             self.backbone_calls += 1
             self._chunk = chunk[: self.horizon].astype(float)
             self._k = 0
-            if self.refiner is not None:  # once per chunk, from the reading at its start
-                self._chunk = self._refined(self._chunk)
+            self._chunk = self.prepare_chunk(self._chunk)
             if self.adapter is not None:
                 self._nominal = self._nominal_chunk()  # once per chunk (FK in Cartesian space)
                 self._z_a = self.adapter.encode_chunk(
@@ -142,10 +137,10 @@ class SlowFastPolicy(CommandSource):
         self._command = JointCommand(q_des, float(np.clip(action[7], 0.0, 0.04)))
         self._k += 1
 
-    def _refined(self, chunk: np.ndarray) -> np.ndarray:
-        a0 = torch.as_tensor(chunk[None], dtype=torch.float32)
-        force = torch.as_tensor(self.forces[-1][None], dtype=torch.float32)
-        return self.refiner.refine(a0, force)[0].numpy().astype(float)
+    def prepare_chunk(self, chunk: np.ndarray) -> np.ndarray:
+        """Hook for a chunk-level baseline: (H, dim) in, (H, dim) out; the identity here.
+        ``self.forces[-1]`` is the reading at the chunk's start."""
+        return chunk
 
     def _nominal_chunk(self) -> np.ndarray:
         if self.space is Space.JOINT:

@@ -9,6 +9,7 @@ import teleop  # noqa: F401  (sets the headless GL backend before mujoco loads)
 from adapter import cli as adapter_cli
 from dataset import cli as dataset_cli
 from recorder import cli as recorder_cli
+from study import cli as study_cli
 from teleop import cli as teleop_cli
 from teleop.errors import VtbError
 from viewer import cli as viewer_cli
@@ -26,6 +27,7 @@ def build_parser() -> argparse.ArgumentParser:
     viewer_cli.register(sub)
     dataset_cli.register(sub)
     adapter_cli.register(sub)
+    study_cli.register(sub)
     return parser
 
 

@@ -1,6 +1,6 @@
 """The study end to end at a toy scale: every stage runs and the tables appear."""
 
-from adapter.study import StudyConfig, run_study
+from study.benchmark import StudyConfig, run_study
 
 
 def test_tiny_study_writes_the_tables(tmp_path) -> None:

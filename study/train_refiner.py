@@ -12,9 +12,9 @@ from safetensors.torch import load_file
 from tqdm import tqdm
 
 from adapter.checkpoint import CONFIG, latest_checkpoint, save_checkpoint
-from adapter.refiner import ChunkRefiner, RefinerConfig
 from adapter.train import split_episodes
 from dataset.residual_store import ResidualDataset, read_json
+from study.refiner import ChunkRefiner, RefinerConfig
 from teleop.errors import InputFileError, OutputExistsError
 
 

@@ -6,19 +6,18 @@ import math
 import numpy as np
 import pytest
 
-from adapter.evaluate import evaluate, write_results
-from adapter.report import render_report, write_report
 from adapter.train import TrainConfig, train_adapter
-from adapter.train_backbone import BackboneTrainConfig, train_backbone
 from dataset.backbones.hold import HoldBackbone
 from dataset.backbones.registry import make_backbone
 from dataset.residual_config import ResidualConfig
 from dataset.residuals import build_residuals
 from recorder.reader import read_episode
+from study.evaluate import evaluate, write_results
+from study.report import render_report, write_report
+from study.train_backbone import BackboneTrainConfig, train_backbone
 from teleop.errors import InputFileError, OutputExistsError
+from tests.adapter.test_train import SMALL
 from vtb.cli import main
-
-from .test_train import SMALL
 
 
 @pytest.fixture(scope="module")
@@ -150,8 +149,8 @@ def test_train_backbone_gives_a_lerobot_checkpoint(exported, tmp_path) -> None:
 def test_refiner_trains_refines_and_runs_in_eval(adapter_run, tmp_path) -> None:
     import torch
 
-    from adapter.refiner import ChunkRefiner, RefinerConfig
-    from adapter.train_refiner import RefinerTrainConfig, load_refiner, train_refiner
+    from study.refiner import ChunkRefiner, RefinerConfig
+    from study.train_refiner import RefinerTrainConfig, load_refiner, train_refiner
 
     res = json.loads((adapter_run / "config.json").read_text())["residuals"]
     cfg = RefinerConfig(channels=16, cond_dim=16)

@@ -15,11 +15,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from adapter.checkpoint import checkpoint_step
-from adapter.evaluate import EvalResult, evaluate
-from adapter.report import render_report
 from adapter.train import TrainConfig, train_adapter
-from adapter.train_backbone import BackboneTrainConfig, train_backbone
-from adapter.train_refiner import RefinerTrainConfig, train_refiner
 from dataset.action_space import Target
 from dataset.backbones.registry import make_backbone
 from dataset.export import export
@@ -27,6 +23,10 @@ from dataset.residual_config import ResidualConfig
 from dataset.residuals import build_residuals
 from recorder.record import record_many, targets
 from recorder.writer import PARTIAL_SUFFIX
+from study.evaluate import EvalResult, evaluate
+from study.report import render_report
+from study.train_backbone import BackboneTrainConfig, train_backbone
+from study.train_refiner import RefinerTrainConfig, train_refiner
 from teleop.config import TeleopConfig
 
 DEMO_SEED = 1000

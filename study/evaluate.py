@@ -17,14 +17,15 @@ import torch
 from adapter.checkpoint import load_adapter, load_run_config
 from adapter.model import ResidualAdapter
 from adapter.policy import SlowFastPolicy
-from adapter.refiner import ChunkRefiner
-from adapter.train_refiner import load_refiner
 from dataset.action_space import Space
 from dataset.backbone import Backbone
 from dataset.backbones.registry import make_backbone
 from recorder.reader import read_episode
 from recorder.record import episode_id, record_episode
 from recorder.writer import partial_path
+from study.refiner import ChunkRefiner
+from study.refiner_policy import RefinerPolicy
+from study.train_refiner import load_refiner
 from teleop.config import TeleopConfig
 from teleop.errors import ConfigError, InputFileError, OutputExistsError
 from teleop.session import Episode
@@ -122,11 +123,8 @@ def _trial(
     holder: dict = {}
 
     def factory(task_, visible, seed_):
-        holder["policy"] = SlowFastPolicy(
-            loaded.backbone,
-            loaded.adapter,
+        kwargs = dict(
             tool=task_.tool,
-            refiner=loaded.refiner,
             visible=visible,
             instruction=task_.instruction,
             seed=seed,
@@ -134,6 +132,10 @@ def _trial(
             latency_ticks=m.latency_ticks,
             name=m.method,
         )
+        if loaded.refiner is not None:
+            holder["policy"] = RefinerPolicy(loaded.backbone, loaded.refiner, **kwargs)
+        else:
+            holder["policy"] = SlowFastPolicy(loaded.backbone, loaded.adapter, **kwargs)
         return holder["policy"]
 
     config = TeleopConfig(max_duration=m.max_duration)
@@ -195,6 +197,8 @@ def evaluate(
     """
     if workers < 1:
         raise ConfigError(f"--workers must be at least 1, got {workers}")
+    if adapter_run is not None and refiner_run is not None:
+        raise ConfigError("give either an adapter (VT-Bridge) or a refiner, not both")
     default = "vt-bridge" if adapter_run else "refiner" if refiner_run else "backbone"
     m = _Method(
         task,
