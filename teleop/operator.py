@@ -29,6 +29,14 @@ VISUAL_GAIN = 3.0
 """1/s, how fast the operator steers the hand to correct the follower's tool position it sees."""
 UPDATE_PERIOD = 0.01
 """s, the operator decides at 100 Hz; its hand is a spring-damper at the physics rate."""
+CLICK_FRACTION = 0.25
+"""A felt drop of this fraction of the peak felt force (or ``plan.click_drop``) is a click."""
+CLICK_SETTLE = 0.3
+"""s after first contact during which a drop is taken for the touch-down settling, not a click."""
+FELT_SMOOTHING = 0.33
+"""Weight of a new felt reading in the operator's running impression (about 30 ms at 100 Hz)."""
+VISION_BACKUP = 0.6
+"""s the operator waits, seeing the task done but having felt no click, before it trusts sight."""
 
 
 class Phase(StrEnum):
@@ -47,7 +55,8 @@ def _min_jerk(s: float) -> float:
 
 class ScriptedOperator:
     """Phases: approach -> contact (descend until felt) -> regulate (aim a felt force, raise it
-    until the visible cue is met, follow the path) -> release -> retreat -> done."""
+    until the press is felt complete, or the visible cue is met; follow the path) -> release ->
+    retreat -> done."""
 
     def __init__(self, plan: OperatorPlan, rng: np.random.Generator) -> None:
         self.plan = plan
@@ -61,6 +70,12 @@ class ScriptedOperator:
         self._tremor_phase = rng.uniform(0.0, 2 * np.pi, 3)
         self._force_jitter = rng.uniform(-1.0, 1.0)
         self._force_gain = 0.005  # m/(N s): how fast the hand sinks per newton of force error
+        self._reaction = rng.uniform(0.08, 0.2)
+        """s from feeling the click to acting on it."""
+        self._felt_normal = 0.0
+        self._felt_peak = 0.0
+        self._click_time: float | None = None
+        self._seen_time: float | None = None
         self.felt = np.zeros(6)
         """N, Nm: the wrench the operator feels at its hand (what the leader pushes back with)."""
         self.force_aim = 0.0
@@ -140,7 +155,8 @@ class ScriptedOperator:
     ) -> None:
         plan = self.plan
         error = self.force_aim - normal
-        self._target[2] -= float(np.clip(self._force_gain * error, -0.08, 0.08)) * dt
+        if self._click_time is None:  # once the press gives way, a person stops pushing deeper
+            self._target[2] -= float(np.clip(self._force_gain * error, -0.08, 0.08)) * dt
         done = cue >= plan.done_cue
         if len(self._path) > 1:
             settled = t - self._phase_start > 0.4 and abs(error) < 0.3 * self.force_aim
@@ -158,6 +174,8 @@ class ScriptedOperator:
                     self._enter(Phase.RELEASE, t)
             return
         self._correct_xy(dt, self._path[0] + self._aim_offset, seen_tool)
+        if plan.felt_done:
+            done = self._felt_complete(t, normal, done)
         if not done:
             self.force_aim = min(self.force_aim + plan.force_rate * dt, plan.force_max)
             if self.force_aim >= plan.force_max:
@@ -168,6 +186,22 @@ class ScriptedOperator:
             self._cue_time = self._cue_time if self._cue_time is not None else t
             if t - self._cue_time >= plan.hold:
                 self._enter(Phase.RELEASE, t)
+
+    def _felt_complete(self, t: float, normal: float, seen_done: bool) -> bool:
+        """True once the operator has felt the click and reacted, or has seen the task done
+        for ``VISION_BACKUP`` s without feeling one."""
+        self._felt_normal += FELT_SMOOTHING * (normal - self._felt_normal)
+        self._felt_peak = max(self._felt_peak, self._felt_normal)
+        drop = max(self.plan.click_drop, CLICK_FRACTION * self._felt_peak)
+        settled = t - self._phase_start > CLICK_SETTLE
+        if self._click_time is None and settled and self._felt_normal < self._felt_peak - drop:
+            self._click_time = t
+        if self._click_time is not None and t - self._click_time >= self._reaction:
+            return True
+        if seen_done:
+            self._seen_time = self._seen_time if self._seen_time is not None else t
+            return t - self._seen_time >= VISION_BACKUP
+        return False
 
     def _along_path(self, s: float) -> tuple[np.ndarray, bool]:
         seg = np.diff(self._path, axis=0)

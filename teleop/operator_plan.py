@@ -24,7 +24,12 @@ class OperatorPlan:
     force_max: float
     """N, the operator never aims higher."""
     done_cue: float
-    """The visible completion (0..1) at which the operator is satisfied."""
+    """The visible completion (0..1) at which the operator is satisfied (by sight)."""
+    felt_done: bool = False
+    """A press ends when the operator feels it complete (the click or snap: the felt force
+    drops while it pushes); sight is then only the backup."""
+    click_drop: float = 3.0
+    """N, the least felt drop the operator takes for the click (also 25% of the peak)."""
     hold: float = 0.4
     """s, keep the force after the cue is reached."""
     speed: float = 0.05

@@ -117,11 +117,17 @@ class Episode:
             images=self.cameras.render(f.data) if self.cameras is not None else None,
         )
 
-    def samples(self, *, stop_when_strict: bool = False) -> Iterator[Sample]:
+    def samples(
+        self,
+        *,
+        stop_when_strict: bool = False,
+        on_step: Callable[[Follower], None] | None = None,
+    ) -> Iterator[Sample]:
         """Run the episode at the physics rate, yielding a sample at the sample rate.
 
         It ends when the command source finishes, at ``max_duration``, or, with
         ``stop_when_strict``, when the strict criterion holds (evaluation trials).
+        ``on_step`` is called after every physics step (validation at 1 kHz).
         """
         cfg = self.config
         f = self.follower
@@ -138,6 +144,8 @@ class Episode:
             f.command(command.q_des, command.gripper)
             self.monitor.apply(f.data)
             f.step()
+            if on_step is not None:
+                on_step(f)
             if step % MONITOR_PERIOD == 0:
                 self.progress = self.monitor.update(f.data)
             if step >= next_sample + steps_per_sample - 1e-6:

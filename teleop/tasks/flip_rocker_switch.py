@@ -113,5 +113,7 @@ class FlipRockerSwitch(Task):
             force_rate=5.0,
             force_max=18.0,
             done_cue=1.0,
+            felt_done=True,
+            click_drop=1.5,
             hold=0.2,
         )

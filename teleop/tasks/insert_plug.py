@@ -8,7 +8,7 @@ import numpy as np
 from teleop.operator_plan import OperatorPlan
 from teleop.panda_model import HAND_TO_FINGERTIP, ToolSpec
 from teleop.tasks.base import RobotGeoms, Task, TaskMonitor, TaskProgress, TaskVariation, touching
-from teleop.tasks.spring_slide import SpringSlide
+from teleop.tasks.spring_slide import SlideClick, SpringSlide
 
 PLUG_HALF = (0.011, 0.011, 0.035)
 """m, half extents of the plug; its tip sticks 3 cm out below the finger pads."""
@@ -22,13 +22,22 @@ FREE_DEPTH = 0.008
 STROKE = 0.012
 """m, travel of the spring contacts to the seat."""
 FULL_DEPTH = FREE_DEPTH + STROKE
-LOOSE_FRACTION = 0.8
-STRICT_MARGIN = 0.001
+CLICK_TRAVEL = 0.004
+"""m, the contacts' latch gives way (the plug clicks in) this far above the seat."""
+LOOSE_FRACTION = 0.6
+"""Partly inserted: past the free funnel and into the spring contacts, short of the click."""
+STRICT_MARGIN = 0.0005
+"""m, within this of the seat: the strict criterion (seated, on the stop)."""
+
+
+def socket_slide(variation: TaskVariation) -> SpringSlide:
+    h = variation.hidden
+    return SpringSlide(STROKE, h["preload"], h["seat_force"], CLICK_TRAVEL)
 
 
 class PlugMonitor(TaskMonitor):
-    def __init__(self, model: mujoco.MjModel) -> None:
-        self._adr = model.jnt_qposadr[model.joint("socket_contacts").id]
+    def __init__(self, model: mujoco.MjModel, slide: SpringSlide) -> None:
+        self._click = SlideClick(model, "socket_contacts", slide)
         self._contacts = frozenset({model.geom("socket_contacts").id})
         self._socket = frozenset(
             model.geom(n).id
@@ -43,8 +52,11 @@ class PlugMonitor(TaskMonitor):
         self._robot = RobotGeoms.of(model)
         self._loose = self._strict = False
 
+    def apply(self, data: mujoco.MjData) -> None:
+        self._click.apply(data)
+
     def update(self, data: mujoco.MjData) -> TaskProgress:
-        pressed = -float(data.qpos[self._adr])
+        pressed = self._click.depth(data)
         touching_contacts = pressed > 1e-4 or touching(data, self._robot, self._contacts)
         depth = FREE_DEPTH + pressed if touching_contacts else 0.0
         self._loose |= depth > LOOSE_FRACTION * FULL_DEPTH
@@ -113,8 +125,9 @@ class InsertPlug(Task):
                 conaffinity=1,
                 friction=[0.1, 0.005, 0.0001],
             )
-        slide = SpringSlide(STROKE, h["preload"], h["seat_force"])
-        body = slide.add(socket, "socket_contacts", [0.0, 0.0, top - FREE_DEPTH - 0.003])
+        body = socket_slide(variation).add(
+            socket, "socket_contacts", [0.0, 0.0, top - FREE_DEPTH - 0.003]
+        )
         body.add_geom(
             name="socket_contacts",
             type=mujoco.mjtGeom.mjGEOM_BOX,
@@ -125,7 +138,7 @@ class InsertPlug(Task):
         )
 
     def monitor(self, model: mujoco.MjModel, variation: TaskVariation) -> TaskMonitor:
-        return PlugMonitor(model)
+        return PlugMonitor(model, socket_slide(variation))
 
     def plan(self, visible: dict[str, float]) -> OperatorPlan:
         x, y = visible["socket_x"], visible["socket_y"]
@@ -137,6 +150,7 @@ class InsertPlug(Task):
             force_rate=10.0,
             force_max=60.0,
             done_cue=0.98,
+            felt_done=True,
             hold=0.1,
             gripper=PLUG_HALF[0],
         )

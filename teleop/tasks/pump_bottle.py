@@ -1,4 +1,4 @@
-"""Pump bottle: press the pump head down through its full stroke (about 40 N at the bottom)."""
+"""Pump bottle: press the pump head down through its full stroke, past its click (28-50 N)."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import numpy as np
 from teleop.operator_plan import OperatorPlan
 from teleop.panda_model import ToolSpec
 from teleop.tasks.base import RobotGeoms, Task, TaskMonitor, TaskProgress, TaskVariation, touching
-from teleop.tasks.spring_slide import SpringSlide
+from teleop.tasks.spring_slide import SlideClick, SpringSlide
 
 STROKE = 0.015
 """m, full stroke of the pump head."""
@@ -17,19 +17,29 @@ BOTTLE_HEIGHT = 0.16
 HEAD_HALF = 0.008
 LOOSE_DEPTH = 0.003
 """m, pressed at least this far: the loose criterion."""
-STRICT_MARGIN = 0.001
-"""m, within this of the bottom stop: the strict criterion (full press)."""
+CLICK_TRAVEL = 0.004
+"""m, the head clicks (the valve snaps open) this far above its bottom stop."""
+STRICT_MARGIN = 0.0005
+"""m, within this of the bottom stop: the strict criterion (full press, on the stop)."""
+
+
+def pump_slide(variation: TaskVariation) -> SpringSlide:
+    h = variation.hidden
+    return SpringSlide(STROKE, h["preload"], h["full_force"], CLICK_TRAVEL)
 
 
 class PumpMonitor(TaskMonitor):
-    def __init__(self, model: mujoco.MjModel) -> None:
-        self._adr = model.jnt_qposadr[model.joint("pump_head").id]
+    def __init__(self, model: mujoco.MjModel, slide: SpringSlide) -> None:
+        self._click = SlideClick(model, "pump_head", slide)
         self._head = frozenset({model.geom("pump_head").id})
         self._robot = RobotGeoms.of(model)
         self._loose = self._strict = False
 
+    def apply(self, data: mujoco.MjData) -> None:
+        self._click.apply(data)
+
     def update(self, data: mujoco.MjData) -> TaskProgress:
-        depth = -float(data.qpos[self._adr])
+        depth = self._click.depth(data)
         self._loose |= depth >= LOOSE_DEPTH
         self._strict |= depth >= STROKE - STRICT_MARGIN
         return TaskProgress(
@@ -79,8 +89,7 @@ class PumpBottle(Task):
             contype=0,
             conaffinity=0,
         )
-        slide = SpringSlide(STROKE, h["preload"], h["full_force"])
-        head = slide.add(bottle, "pump_head", [0.0, 0.0, top - HEAD_HALF])
+        head = pump_slide(variation).add(bottle, "pump_head", [0.0, 0.0, top - HEAD_HALF])
         head.add_geom(
             name="pump_head",
             type=mujoco.mjtGeom.mjGEOM_BOX,
@@ -92,7 +101,7 @@ class PumpBottle(Task):
         )
 
     def monitor(self, model: mujoco.MjModel, variation: TaskVariation) -> TaskMonitor:
-        return PumpMonitor(model)
+        return PumpMonitor(model, pump_slide(variation))
 
     def plan(self, visible: dict[str, float]) -> OperatorPlan:
         x, y = visible["bottle_x"], visible["bottle_y"]
@@ -104,5 +113,6 @@ class PumpBottle(Task):
             force_rate=10.0,
             force_max=60.0,
             done_cue=0.97,
+            felt_done=True,
             hold=0.1,
         )

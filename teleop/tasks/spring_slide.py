@@ -1,30 +1,46 @@
-"""A spring-loaded slide (pump head, socket contact shutter) with a stiff end stop."""
+"""A spring-loaded slide (pump head, socket contact shutter) with a click and a stiff end stop."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 import mujoco
+import numpy as np
 
 
 @dataclass(frozen=True)
 class SpringSlide:
-    """Moves down along -z by up to ``stroke``; the spring pushes up with ``preload`` at the top
-    and ``full_force`` at the bottom."""
+    """Moves down along -z by up to ``stroke``. The spring pushes up with ``preload`` at the
+    top, rising to ``peak_force`` at ``stroke - click_travel``; there it clicks (a snap-through
+    or a latch giving way): within ``CLICK_WIDTH`` the resistance falls to
+    ``release_fraction * peak_force`` and stays there down to the end stop. A person pressing
+    it feels the peak, the drop and then the stop."""
 
     stroke: float
     """m."""
     preload: float
     """N at the top of the stroke."""
-    full_force: float
-    """N at the bottom of the stroke."""
+    peak_force: float
+    """N, the resistance just before the click."""
+    click_travel: float
+    """m of travel left between the click and the end stop (0: no click, a plain spring)."""
+    release_fraction: float = 0.35
+    """Resistance after the click, as a fraction of ``peak_force``."""
     mass: float = 0.03
     """kg of the moving part."""
 
+    CLICK_WIDTH = 0.001
+    """m over which the resistance falls at the click."""
+
+    @property
+    def click_depth(self) -> float:
+        """m below the top where the click happens."""
+        return self.stroke - self.click_travel
+
     @property
     def stiffness(self) -> float:
-        """N/m."""
-        return (self.full_force - self.preload) / self.stroke
+        """N/m of the spring before the click."""
+        return (self.peak_force - self.preload) / self.click_depth
 
     def add(self, parent: mujoco.MjsBody, name: str, pos: list[float]) -> mujoco.MjsBody:
         """Add the moving body with its slide joint (q = 0 at the top, -stroke at the bottom)."""
@@ -46,3 +62,37 @@ class SpringSlide:
         joint.frictionloss = 0.5
         joint.solref_limit = [0.002, 1.0]
         return body
+
+    def resistance(self, depth: float) -> float:
+        """N, the upward force of the slide at ``depth`` m below the top (the profile)."""
+        linear = self.preload + self.stiffness * depth
+        if self.click_travel <= 0.0 or depth <= self.click_depth:
+            return linear
+        s = min((depth - self.click_depth) / self.CLICK_WIDTH, 1.0)
+        s = s * s * (3.0 - 2.0 * s)
+        peak, low = self.peak_force, self.release_fraction * self.peak_force
+        return peak + (low - peak) * s
+
+    def click_force(self, q: float) -> float:
+        """Generalised force (N, along +z) to add to the joint at position ``q`` so that the
+        joint spring's linear force becomes :meth:`resistance`; 0 before the click."""
+        depth = -q
+        if self.click_travel <= 0.0 or depth <= self.click_depth:
+            return 0.0
+        return self.resistance(depth) - (self.preload + self.stiffness * depth)
+
+
+class SlideClick:
+    """Applies a slide's click to the simulation before every step (``TaskMonitor.apply``)."""
+
+    def __init__(self, model: mujoco.MjModel, joint: str, slide: SpringSlide) -> None:
+        j = model.joint(joint)
+        self._qadr, self._vadr = int(model.jnt_qposadr[j.id]), int(model.jnt_dofadr[j.id])
+        self.slide = slide
+
+    def apply(self, data: mujoco.MjData) -> None:
+        data.qfrc_applied[self._vadr] = self.slide.click_force(float(data.qpos[self._qadr]))
+
+    def depth(self, data: mujoco.MjData) -> float:
+        """m below the top."""
+        return float(np.clip(-data.qpos[self._qadr], 0.0, self.slide.stroke))

@@ -64,9 +64,9 @@ def _weak_operator(weaken):
 
 BAD_RUNS = {
     # The operator is satisfied too early: pressed, but not fully.
-    "pump_bottle": (lambda p, h: replace(p, done_cue=0.5, hold=0.0), True),
-    # Stops at 85% of the insertion depth: past the loose criterion, not seated.
-    "insert_plug": (lambda p, h: replace(p, done_cue=0.82, hold=0.0), True),
+    "pump_bottle": (lambda p, h: replace(p, done_cue=0.5, hold=0.0, felt_done=False), True),
+    # Stops at 70% of the insertion depth: past the loose criterion (60%), short of the click.
+    "insert_plug": (lambda p, h: replace(p, done_cue=0.7, hold=0.0, felt_done=False), True),
     # Touches the rocker without the force to trigger it: contact only.
     "flip_rocker_switch": (lambda p, h: replace(p, force_max=0.5 * h["trigger_force"]), True),
     # Wipes too lightly: no ink comes off.
