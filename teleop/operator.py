@@ -7,6 +7,7 @@ never reads the simulator's contact forces or the hidden contact parameters.
 
 from __future__ import annotations
 
+from collections import deque
 from enum import StrEnum
 
 import numpy as np
@@ -17,7 +18,7 @@ from teleop.operator_plan import OperatorPlan
 
 HAND_STIFFNESS = 900.0
 """N/m, translational stiffness of the operator's grip on the leader."""
-HAND_DAMPING = 45.0
+HAND_DAMPING = 90.0
 """N s/m."""
 HAND_ROT_STIFFNESS = 25.0
 """Nm/rad."""
@@ -31,6 +32,14 @@ UPDATE_PERIOD = 0.01
 """s, the operator decides at 100 Hz; its hand is a spring-damper at the physics rate."""
 CLICK_FRACTION = 0.25
 """A felt drop of this fraction of the peak felt force (or ``plan.click_drop``) is a click."""
+CLICK_WINDOW = 20
+"""Operator updates (0.2 s) over which it judges a felt drop."""
+SUSTAINED_FRACTION = 0.8
+"""The felt force a window before a click was at least this fraction of its peak."""
+CLICK_GIVE = 0.001
+"""m the operator's hand moves on down between the felt peak and the drop of a click."""
+HOLD_FRACTION = 0.6
+"""After the click the operator holds with this fraction of the peak felt force."""
 CLICK_SETTLE = 0.3
 """s after first contact during which a drop is taken for the touch-down settling, not a click."""
 FELT_SMOOTHING = 0.33
@@ -73,7 +82,8 @@ class ScriptedOperator:
         self._reaction = rng.uniform(0.08, 0.2)
         """s from feeling the click to acting on it."""
         self._felt_normal = 0.0
-        self._felt_peak = 0.0
+        self._felt_recent: deque[tuple[float, float]] = deque(maxlen=CLICK_WINDOW)
+        """(felt normal force N, leader tool height m) at each of the last updates."""
         self._click_time: float | None = None
         self._seen_time: float | None = None
         self.felt = np.zeros(6)
@@ -90,11 +100,15 @@ class ScriptedOperator:
         self._start = np.zeros(3)
         self._rotation = np.eye(3)
 
-    def reset(self, leader: Leader) -> None:
+    def reset(self, leader: Leader, start: Phase = Phase.APPROACH) -> None:
+        """Hold the leader where it is; ``start`` CONTACT skips the approach (the hand is
+        already above the contact site: a takeover)."""
+        if start not in (Phase.APPROACH, Phase.CONTACT):
+            raise ValueError(f"an operator starts at approach or contact, not {start}")
         self._start = leader.tool_position.copy()
         self._target = self._start.copy()
         self._rotation = leader.tool_rotation.copy()
-        self.phase, self._phase_start, self._next_update = Phase.APPROACH, 0.0, 0.0
+        self.phase, self._phase_start, self._next_update = start, 0.0, 0.0
 
     @property
     def finished(self) -> bool:
@@ -132,7 +146,7 @@ class ScriptedOperator:
             elif self._target[2] < plan.contact_height - 0.06:  # nothing there: give up
                 self._enter(Phase.RELEASE, t)
         elif self.phase is Phase.REGULATE:
-            self._regulate(t, dt, normal, cue, seen_tool)
+            self._regulate(t, dt, normal, cue, seen_tool, leader)
         elif self.phase is Phase.RELEASE:
             self._target[2] += 0.1 * dt
             self._correct_xy(dt, self._path[-1] + self._aim_offset, seen_tool)
@@ -151,12 +165,17 @@ class ScriptedOperator:
         self._target[:2] += VISUAL_GAIN * (aim - seen_tool[:2]) * dt
 
     def _regulate(
-        self, t: float, dt: float, normal: float, cue: float, seen_tool: np.ndarray
+        self,
+        t: float,
+        dt: float,
+        normal: float,
+        cue: float,
+        seen_tool: np.ndarray,
+        leader: Leader,
     ) -> None:
         plan = self.plan
         error = self.force_aim - normal
-        if self._click_time is None:  # once the press gives way, a person stops pushing deeper
-            self._target[2] -= float(np.clip(self._force_gain * error, -0.08, 0.08)) * dt
+        self._target[2] -= float(np.clip(self._force_gain * error, -0.08, 0.08)) * dt
         done = cue >= plan.done_cue
         if len(self._path) > 1:
             settled = t - self._phase_start > 0.4 and abs(error) < 0.3 * self.force_aim
@@ -175,7 +194,7 @@ class ScriptedOperator:
             return
         self._correct_xy(dt, self._path[0] + self._aim_offset, seen_tool)
         if plan.felt_done:
-            done = self._felt_complete(t, normal, done)
+            done = self._felt_complete(t, normal, done, leader)
         if not done:
             self.force_aim = min(self.force_aim + plan.force_rate * dt, plan.force_max)
             if self.force_aim >= plan.force_max:
@@ -187,15 +206,29 @@ class ScriptedOperator:
             if t - self._cue_time >= plan.hold:
                 self._enter(Phase.RELEASE, t)
 
-    def _felt_complete(self, t: float, normal: float, seen_done: bool) -> bool:
+    def _felt_complete(self, t: float, normal: float, seen_done: bool, leader: Leader) -> bool:
         """True once the operator has felt the click and reacted, or has seen the task done
         for ``VISION_BACKUP`` s without feeling one."""
         self._felt_normal += FELT_SMOOTHING * (normal - self._felt_normal)
-        self._felt_peak = max(self._felt_peak, self._felt_normal)
-        drop = max(self.plan.click_drop, CLICK_FRACTION * self._felt_peak)
+        recent = self._felt_recent
+        height = float(leader.tool_position[2])
+        recent.append((self._felt_normal, height))
+        at_peak = max(range(len(recent)), key=lambda i: recent[i][0])
+        peak, peak_height = recent[at_peak]
+        drop = max(self.plan.click_drop, CLICK_FRACTION * peak)
+        # A click gives way: after a sustained push the force falls while the hand moves on
+        # down. A push oscillating against a stiff stop also dips, but with the hand backing
+        # up, and touching down on something preloaded spikes first: neither is a click.
+        sustained = len(recent) == recent.maxlen and recent[0][0] >= SUSTAINED_FRACTION * peak
+        gave_way = peak_height - height >= CLICK_GIVE
         settled = t - self._phase_start > CLICK_SETTLE
-        if self._click_time is None and settled and self._felt_normal < self._felt_peak - drop:
+        felt_drop = self._felt_normal < peak - drop
+        if self._click_time is None and settled and sustained and gave_way and felt_drop:
             self._click_time = t
+            # The press gave way: a person stops pushing, easing to a hold that keeps it down
+            # instead of lunging after it (the hand spring would carry the leader on).
+            self.force_aim = HOLD_FRACTION * peak
+            self._target[2] = leader.tool_position[2] - self.force_aim / HAND_STIFFNESS
         if self._click_time is not None and t - self._click_time >= self._reaction:
             return True
         if seen_done:

@@ -82,13 +82,13 @@ class InsertPlug(Task):
     )
 
     def sample(self, rng: np.random.Generator) -> TaskVariation:
-        seat = rng.uniform(30.0, 50.0)
+        seat = rng.uniform(30.0, 60.0)
         return TaskVariation(
             visible={"socket_x": rng.uniform(0.44, 0.54), "socket_y": rng.uniform(-0.08, 0.08)},
             hidden={
                 "seat_force": seat,
                 "preload": seat - rng.uniform(8.0, 14.0),
-                "height_offset": rng.uniform(-0.005, 0.005),
+                "height_offset": rng.uniform(-0.002, 0.002),
             },
         )
 
@@ -148,7 +148,7 @@ class InsertPlug(Task):
             path=((x, y),),
             force_start=8.0,
             force_rate=10.0,
-            force_max=60.0,
+            force_max=70.0,
             done_cue=0.98,
             felt_done=True,
             hold=0.1,
