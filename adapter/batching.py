@@ -29,6 +29,8 @@ class Batch:
     """(B, A) residual targets."""
     contact: torch.Tensor
     """(B,) bool."""
+    extra: torch.Tensor | None = None
+    """(B, C) an optional per-episode conditioning of each sample (None: the adapter alone)."""
 
     def to(self, device: str) -> Batch:
         return Batch(
@@ -42,17 +44,25 @@ class Batch:
                     self.target,
                     self.contact,
                 )
-            )
+            ),
+            extra=None if self.extra is None else self.extra.to(device),
         )
 
 
 class ChunkBatcher:
-    """Draws batches from a :class:`ResidualDataset` with a seeded generator."""
+    """Draws batches from a :class:`ResidualDataset` with a seeded generator; ``conditioning``
+    (episode index -> (C,)) gives every sample its episode's extra input."""
 
     def __init__(
-        self, data: ResidualDataset, chunks_per_batch: int, steps_per_chunk: int, seed: int
+        self,
+        data: ResidualDataset,
+        chunks_per_batch: int,
+        steps_per_chunk: int,
+        seed: int,
+        conditioning: dict[int, np.ndarray] | None = None,
     ) -> None:
         self.data = data
+        self.conditioning = conditioning
         self.g, self.s = chunks_per_batch, steps_per_chunk
         self.rng = np.random.default_rng(seed)
         self.chunk_ids = np.unique(data.index[:, :2], axis=0)  # (episode, chunk) with samples
@@ -70,6 +80,10 @@ class ChunkBatcher:
         picks = self.chunk_ids[self.rng.integers(len(self.chunk_ids), size=self.g)]
         parts = [self._one(int(e), int(c)) for e, c in picks]
         f32 = torch.float32
+        extra = None
+        if self.conditioning is not None:
+            rows = np.stack([self.conditioning[int(e)] for e, _ in picks])
+            extra = torch.as_tensor(np.repeat(rows, self.s, axis=0), dtype=f32)
         return Batch(
             chunks=torch.as_tensor(np.stack([p[0] for p in parts]), dtype=f32),
             group=torch.arange(self.g).repeat_interleave(self.s),
@@ -77,4 +91,5 @@ class ChunkBatcher:
             step=torch.as_tensor(np.concatenate([p[2] for p in parts]), dtype=torch.long),
             target=torch.as_tensor(np.concatenate([p[3] for p in parts]), dtype=f32),
             contact=torch.as_tensor(np.concatenate([p[4] for p in parts]), dtype=torch.bool),
+            extra=extra,
         )

@@ -1,40 +1,70 @@
 """Adapter checkpoints: safetensors for the weights and the optimiser, JSON for the rest.
 
-RUN/config.json                      adapter config, training config, residual manifest
+RUN/config.json                      adapter config, training config, residual manifest,
+                                     status (steps done of steps planned: adapter.run_status)
 RUN/checkpoints/step_NNNNNNN/        model.safetensors, optimizer.safetensors, state.json
 RUN/latest.json                      which checkpoint is the newest
+
+A checkpoint is built in ``step_NNNNNNN.partial`` and renamed when whole, and ``latest.json``
+is replaced atomically, so a crash, a kill or a full disk never leaves one that looks finished.
 """
 
 from __future__ import annotations
 
 import json
-import os
 import shutil
 from pathlib import Path
 
 import torch
+from safetensors import SafetensorError
 from safetensors.torch import load_file, save_file
+from torch import nn
 
+from adapter.atomic_file import write_failure, write_json_atomic
 from adapter.config import AdapterConfig
 from adapter.model import ResidualAdapter
-from teleop.errors import InputFileError
+from teleop.errors import ConfigError, InputFileError
 
 CONFIG = "config.json"
 LATEST = "latest.json"
 
 
 def save_checkpoint(
-    run: Path, step: int, model: ResidualAdapter, optimizer: torch.optim.Optimizer, state: dict
+    run: Path, step: int, model: nn.Module, optimizer: torch.optim.Optimizer, state: dict
 ) -> Path:
-    """Write one checkpoint atomically and point ``latest.json`` at it."""
+    """Write one checkpoint atomically and point ``latest.json`` at it. On failure (a full
+    disk) nothing of it is left and the previous checkpoints stay."""
     folder = run / "checkpoints" / f"step_{step:07d}"
     tmp = folder.with_name(folder.name + ".partial")
+    try:
+        _write_checkpoint(tmp, step, model, optimizer, state)
+    except BaseException as exc:  # an interrupt too: never a half-written folder
+        shutil.rmtree(tmp, ignore_errors=True)
+        failure = write_failure(tmp.with_name(folder.name), exc)
+        if failure is not None:
+            raise failure from None
+        raise
+    shutil.rmtree(folder, ignore_errors=True)
+    tmp.rename(folder)
+    write_json_atomic(run / LATEST, {"checkpoint": folder.name, "step": step})
+    return folder
+
+
+def _write_checkpoint(
+    tmp: Path, step: int, model: nn.Module, optimizer: torch.optim.Optimizer, state: dict
+) -> None:
     shutil.rmtree(tmp, ignore_errors=True)
     tmp.mkdir(parents=True)
     save_file(
         {k: v.detach().contiguous() for k, v in model.state_dict().items()},
         tmp / "model.safetensors",
     )
+    save_optimizer(tmp, optimizer, {"step": step, **state})
+
+
+def save_optimizer(folder: Path, optimizer: torch.optim.Optimizer, state: dict) -> None:
+    """``optimizer.safetensors`` (its tensors), ``optimizer.json`` (the rest) and
+    ``state.json`` (``state``: the step and metrics) into ``folder``; see ``load_optimizer``."""
     opt = optimizer.state_dict()
     tensors, meta = {}, {"param_groups": opt["param_groups"], "state": {}}
     for pid, pstate in opt["state"].items():
@@ -44,25 +74,23 @@ def save_checkpoint(
                 tensors[f"{pid}.{key}"] = value.detach().contiguous()
             else:
                 meta["state"][str(pid)][key] = value
-    save_file(tensors, tmp / "optimizer.safetensors")
-    (tmp / "optimizer.json").write_text(json.dumps(meta))
-    (tmp / "state.json").write_text(json.dumps({"step": step, **state}, indent=1))
-    shutil.rmtree(folder, ignore_errors=True)
-    tmp.rename(folder)
-    latest = run / LATEST
-    latest.with_suffix(".tmp").write_text(json.dumps({"checkpoint": folder.name, "step": step}))
-    os.replace(latest.with_suffix(".tmp"), latest)
-    return folder
+    save_file(tensors, folder / "optimizer.safetensors")
+    (folder / "optimizer.json").write_text(json.dumps(meta))
+    (folder / "state.json").write_text(json.dumps(state, indent=1))
 
 
 def latest_checkpoint(run: Path) -> Path | None:
+    """The newest checkpoint folder of ``run`` (None when it has none); it must be there."""
     path = run / LATEST
     if not path.exists():
         return None
     try:
-        return run / "checkpoints" / json.loads(path.read_text())["checkpoint"]
-    except (ValueError, KeyError) as exc:
+        folder = run / "checkpoints" / str(json.loads(path.read_text())["checkpoint"])
+    except (ValueError, KeyError, TypeError) as exc:
         raise InputFileError(path, f"unreadable ({exc})") from None
+    if not (folder / "model.safetensors").is_file():
+        raise InputFileError(path, f"names checkpoint {folder.name}, which is missing")
+    return folder
 
 
 def checkpoint_step(run: Path) -> int:
@@ -72,38 +100,61 @@ def checkpoint_step(run: Path) -> int:
         return 0
     try:
         return int(json.loads(path.read_text())["step"])
-    except (ValueError, KeyError) as exc:
+    except (ValueError, KeyError, TypeError) as exc:
         raise InputFileError(path, f"unreadable ({exc})") from None
 
 
 def load_run_config(run: Path) -> dict:
     try:
-        return json.loads((run / CONFIG).read_text())
-    except FileNotFoundError:
-        raise InputFileError(run, "not an adapter run (no config.json)") from None
-    except ValueError as exc:
+        config = json.loads((run / CONFIG).read_text())
+    except (FileNotFoundError, NotADirectoryError):
+        raise InputFileError(run, "not a training run (no config.json)") from None
+    except (ValueError, OSError) as exc:
         raise InputFileError(run / CONFIG, f"unreadable ({exc})") from None
+    if not isinstance(config, dict):
+        raise InputFileError(run / CONFIG, "not a run configuration")
+    return config
+
+
+def adapter_config_of(run: Path, config: dict) -> AdapterConfig:
+    """The adapter's configuration in a run's ``config.json``, checked."""
+    try:
+        return AdapterConfig.from_dict(config["adapter"])
+    except (KeyError, TypeError, ConfigError) as exc:
+        raise InputFileError(run / CONFIG, f"not an adapter configuration ({exc})") from None
+
+
+def load_weights(model: nn.Module, folder: Path) -> None:
+    """Load ``folder/model.safetensors`` into ``model``; a damaged file or other shapes give
+    one InputFileError naming it."""
+    path = folder / "model.safetensors"
+    try:
+        model.load_state_dict(load_file(path))
+    except (OSError, RuntimeError, SafetensorError) as exc:
+        problem = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise InputFileError(path, f"cannot load the weights ({problem})") from None
 
 
 def load_adapter(run: str | Path, checkpoint: Path | None = None) -> ResidualAdapter:
     """The adapter of a run (its latest checkpoint unless one is named), in eval mode."""
     run = Path(run)
-    config = AdapterConfig.from_dict(load_run_config(run)["adapter"])
+    config = adapter_config_of(run, load_run_config(run))
     folder = checkpoint or latest_checkpoint(run)
     if folder is None:
         raise InputFileError(run, "has no checkpoint yet")
     model = ResidualAdapter(config)
-    try:
-        model.load_state_dict(load_file(folder / "model.safetensors"))
-    except (OSError, RuntimeError) as exc:
-        raise InputFileError(folder, f"cannot load the weights ({exc})") from None
+    load_weights(model, folder)
     return model.eval()
 
 
 def load_optimizer(folder: Path, optimizer: torch.optim.Optimizer) -> dict:
     """Restore the optimiser; returns the checkpoint's ``state.json``."""
-    tensors = load_file(folder / "optimizer.safetensors")
-    meta = json.loads((folder / "optimizer.json").read_text())
+    try:
+        tensors = load_file(folder / "optimizer.safetensors")
+        meta = json.loads((folder / "optimizer.json").read_text())
+        state_json = json.loads((folder / "state.json").read_text())
+    except (OSError, ValueError, SafetensorError) as exc:
+        raise InputFileError(folder, f"damaged checkpoint ({exc})") from None
     state = {}
     for pid, extra in meta["state"].items():
         entry = dict(extra)
@@ -112,5 +163,8 @@ def load_optimizer(folder: Path, optimizer: torch.optim.Optimizer) -> dict:
             if owner == pid:
                 entry[name] = value
         state[int(pid)] = entry
-    optimizer.load_state_dict({"state": state, "param_groups": meta["param_groups"]})
-    return json.loads((folder / "state.json").read_text())
+    try:
+        optimizer.load_state_dict({"state": state, "param_groups": meta["param_groups"]})
+    except (KeyError, ValueError, RuntimeError) as exc:
+        raise InputFileError(folder, f"optimiser state of another model ({exc})") from None
+    return state_json

@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import argparse
 import json
+from pathlib import Path
 
 import torch
 
 from adapter.train import TrainConfig, train_adapter
-from teleop.errors import ConfigError
+from teleop.errors import ConfigError, InputFileError, require_output
 
 
 def _device(name: str) -> str:
@@ -21,11 +22,30 @@ def _device(name: str) -> str:
     return name
 
 
+def batch_chunks(batch_size: int, steps_per_chunk: int) -> int:
+    """Chunks per batch for ``--batch-size`` samples, a positive multiple of the steps drawn
+    per chunk (refused otherwise, rather than rounded)."""
+    if batch_size < steps_per_chunk or batch_size % steps_per_chunk:
+        raise ConfigError(
+            f"--batch-size must be a positive multiple of {steps_per_chunk} (samples drawn per "
+            f"chunk), got {batch_size}"
+        )
+    return batch_size // steps_per_chunk
+
+
+def check_run_output(out: str, resume: bool) -> None:
+    """``--out`` is a new run folder in an existing folder, or an existing run to resume."""
+    require_output("--out", out, may_exist=resume)
+    if resume and not (Path(out) / "config.json").is_file():
+        raise InputFileError(out, "nothing to resume (no config.json)")
+
+
 def _cmd_train(args: argparse.Namespace) -> int:
     defaults = TrainConfig()
+    check_run_output(args.out, args.resume)
     cfg = TrainConfig(
         steps=args.steps,
-        chunks_per_batch=max(1, args.batch_size // defaults.steps_per_chunk),
+        chunks_per_batch=batch_chunks(args.batch_size, defaults.steps_per_chunk),
         seed=args.seed,
         device=_device(args.device),
         contact_weight=args.contact_weight,

@@ -62,6 +62,21 @@ def _cls_only(layer: nn.TransformerEncoderLayer, tokens: torch.Tensor) -> torch.
     return (x + layer.dropout2(ff))[:, 0]
 
 
+def decoder_mlp(width: int, cfg: AdapterConfig) -> nn.Sequential:
+    """The decoder MLP over ``width`` input features, its output layer zero-initialised (the
+    adapter starts as the identity)."""
+    decoder = nn.Sequential(
+        nn.Linear(width, cfg.hidden),
+        nn.GELU(),
+        nn.Linear(cfg.hidden, cfg.hidden),
+        nn.GELU(),
+        nn.Linear(cfg.hidden, cfg.action_dim),
+    )
+    nn.init.zeros_(decoder[-1].weight)
+    nn.init.zeros_(decoder[-1].bias)
+    return decoder
+
+
 class ResidualAdapter(nn.Module):
     def __init__(self, cfg: AdapterConfig) -> None:
         super().__init__()
@@ -69,16 +84,7 @@ class ResidualAdapter(nn.Module):
         self.action_encoder = SequenceEncoder(cfg.action_dim, cfg.horizon, cfg)
         self.force_encoder = SequenceEncoder(cfg.force_dim, cfg.window, cfg, cfg.force_patch)
         self.step_embedding = nn.Embedding(cfg.horizon, cfg.step_dim) if cfg.step_dim else None
-        width = 2 * cfg.d_model + cfg.step_dim + cfg.action_dim
-        self.decoder = nn.Sequential(
-            nn.Linear(width, cfg.hidden),
-            nn.GELU(),
-            nn.Linear(cfg.hidden, cfg.hidden),
-            nn.GELU(),
-            nn.Linear(cfg.hidden, cfg.action_dim),
-        )
-        nn.init.zeros_(self.decoder[-1].weight)
-        nn.init.zeros_(self.decoder[-1].bias)
+        self.decoder = decoder_mlp(2 * cfg.d_model + cfg.step_dim + cfg.action_dim, cfg)
         self.register_buffer("action_mean", torch.zeros(cfg.action_dim))
         self.register_buffer("action_std", torch.ones(cfg.action_dim))
         self.register_buffer("force_mean", torch.zeros(cfg.force_dim))
@@ -107,11 +113,22 @@ class ResidualAdapter(nn.Module):
     ) -> torch.Tensor:
         """a_res (B, action_dim) from z_a, force windows (B, n, force_dim), steps (B,) and the
         nominal actions a_k (B, action_dim)."""
+        return self.bounded(self.decoder_inputs(z_a, forces, step, action))
+
+    def decoder_inputs(
+        self, z_a: torch.Tensor, forces: torch.Tensor, step: torch.Tensor, action: torch.Tensor
+    ) -> list[torch.Tensor]:
+        """[z_a, z_f, e_k, a_k normalised], each (B, ...): what the decoder reads (a subclass may
+        append more)."""
         z_f = self.force_encoder((forces - self.force_mean) / self.force_std)
         parts = [z_a, z_f]
         if self.step_embedding is not None:
             parts.append(self.step_embedding(step))
         parts.append((action - self.action_mean) / self.action_std)
+        return parts
+
+    def bounded(self, parts: list[torch.Tensor]) -> torch.Tensor:
+        """The decoder over the concatenated inputs, bounded: scale * tanh(y), (B, action_dim)."""
         return self.scale * torch.tanh(self.decoder(torch.cat(parts, dim=-1)))
 
     def forward(

@@ -9,7 +9,9 @@
 
 It drives the follower through teleop's ``CommandSource`` interface and sees only what a real
 policy would: measured joints, estimated external torques or wrench, the visible scene
-(with perception noise) and, if the backbone asks, the cameras.
+(with perception noise) and, if the backbone asks, the cameras. A backbone whose state
+layout has force (``dataset.force_state``) gets the estimated wrench and external torques
+in its ``observation.state``; any other gets the joints alone.
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ from adapter.model import ResidualAdapter
 from dataset.action_space import ChunkKinematics, Space
 from dataset.backbone import Backbone
 from dataset.features import ENV_STATE, PERCEPTION_NOISE, STATE, image_key, joint_state
+from dataset.force_state import reads_force, state_with_force
 from teleop.command_source import CommandSource, FollowerReadout, JointCommand
 from teleop.errors import ConfigError
 from teleop.panda_model import ToolSpec
@@ -93,8 +96,12 @@ class SlowFastPolicy(CommandSource):
 
     def _observation(self, follower: FollowerReadout) -> dict:
         q = np.asarray(follower.q)
+        state = joint_state(q)
+        if reads_force(self.backbone.state_names):
+            wrench = np.asarray(follower.wrench_ext, dtype=float)
+            state = state_with_force(state, wrench, np.asarray(follower.tau_ext, dtype=float))
         obs: dict = {
-            STATE: joint_state(q),
+            STATE: state,
             ENV_STATE: self.visible + self.rng.normal(0.0, PERCEPTION_NOISE, 2),
             "task": self.instruction,
         }

@@ -2,13 +2,15 @@
 
 Loss: mean squared error between a_res / scale and clip(target / scale, -1, 1), weighted by
 ``contact_weight`` on contact samples (zero targets dominate the data otherwise). The
-validation split holds out whole episodes.
+validation split holds out whole episodes. Two generic extension points serve variants built
+elsewhere: ``model_factory`` (a subclass of the adapter) and ``conditioning`` (a fixed
+per-episode vector given to the model as one more input).
 """
 
 from __future__ import annotations
 
-import json
 import math
+from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -16,12 +18,30 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
+from adapter.atomic_file import write_json_atomic
 from adapter.batching import Batch, ChunkBatcher
-from adapter.checkpoint import CONFIG, latest_checkpoint, load_optimizer, save_checkpoint
+from adapter.checkpoint import (
+    CONFIG,
+    adapter_config_of,
+    latest_checkpoint,
+    load_optimizer,
+    load_run_config,
+    load_weights,
+    save_checkpoint,
+)
 from adapter.config import AdapterConfig
+from adapter.interrupt_guard import InterruptGuard
 from adapter.model import ResidualAdapter, parameter_count
-from dataset.residual_store import ResidualDataset, read_json
-from teleop.errors import ConfigError, InputFileError, OutputExistsError
+from adapter.resume import check_same_residuals, resume_point
+from adapter.run_status import write_status
+from dataset.residual_store import ResidualDataset, check_residual_set
+from teleop.errors import (
+    ConfigError,
+    InputFileError,
+    OutputExistsError,
+    require_positive,
+    require_seed,
+)
 
 
 @dataclass(frozen=True)
@@ -42,8 +62,16 @@ class TrainConfig:
     device: str = "cpu"
 
     def __post_init__(self) -> None:
-        if self.steps < 1 or self.chunks_per_batch < 1 or self.steps_per_chunk < 1:
-            raise ConfigError("--steps and the batch shape must be at least 1")
+        require_positive("--steps", self.steps)
+        require_positive("chunks_per_batch", self.chunks_per_batch)
+        require_positive("steps_per_chunk", self.steps_per_chunk)
+        require_positive("--lr", self.lr)
+        require_positive("--contact-weight", self.contact_weight)
+        require_positive("eval_every", self.eval_every)
+        require_positive("checkpoint_every", self.checkpoint_every)
+        require_seed("--seed", self.seed)
+        if not (math.isfinite(self.weight_decay) and self.weight_decay >= 0):
+            raise ConfigError(f"weight_decay must be 0 or more, got {self.weight_decay}")
         if not 0.0 <= self.val_fraction < 1.0:
             raise ConfigError(f"val_fraction must be in [0, 1), got {self.val_fraction}")
 
@@ -55,8 +83,14 @@ def split_episodes(count: int, fraction: float, seed: int) -> tuple[list[int], l
     return sorted(order[n_val:]), sorted(order[:n_val])
 
 
+def predict(model: ResidualAdapter, batch: Batch) -> torch.Tensor:
+    """a_res (B, A) of a batch; its per-sample conditioning, if any, is the model's last input."""
+    extra = () if batch.extra is None else (batch.extra,)
+    return model(batch.chunks, batch.group, batch.forces, batch.step, *extra)
+
+
 def weighted_loss(model: ResidualAdapter, batch: Batch, contact_weight: float) -> torch.Tensor:
-    pred = model(batch.chunks, batch.group, batch.forces, batch.step) / model.scale
+    pred = predict(model, batch) / model.scale
     target = (batch.target / model.scale).clamp(-1.0, 1.0)
     weight = 1.0 + (contact_weight - 1.0) * batch.contact.float()
     return (weight[:, None] * (pred - target) ** 2).mean()
@@ -67,14 +101,21 @@ VAL_BATCHES = 8
 
 
 @torch.no_grad()
-def evaluate(model: ResidualAdapter, data: ResidualDataset, cfg: TrainConfig) -> dict:
+def evaluate(
+    model: ResidualAdapter,
+    data: ResidualDataset,
+    cfg: TrainConfig,
+    conditioning: dict[int, np.ndarray] | None = None,
+) -> dict:
     model.eval()
-    batcher = ChunkBatcher(data, cfg.chunks_per_batch, cfg.steps_per_chunk, seed=12345)
+    batcher = ChunkBatcher(
+        data, cfg.chunks_per_batch, cfg.steps_per_chunk, seed=12345, conditioning=conditioning
+    )
     total, contact_se, contact_n = 0.0, 0.0, 0
     for _ in range(VAL_BATCHES):
         batch = batcher.sample().to(cfg.device)
         total += float(weighted_loss(model, batch, cfg.contact_weight))
-        pred = model(batch.chunks, batch.group, batch.forces, batch.step)
+        pred = predict(model, batch)
         mask = batch.contact
         contact_se += float(((pred - batch.target)[mask] ** 2).sum())
         contact_n += int(mask.sum()) * pred.shape[1]
@@ -90,51 +131,72 @@ def train_adapter(
     *,
     resume: bool = False,
     progress: bool = True,
+    model_factory: Callable[[AdapterConfig], ResidualAdapter] = ResidualAdapter,
+    conditioning: dict[int, np.ndarray] | None = None,
+    run_info: dict | None = None,
+    log: Callable[[str], None] = print,
 ) -> dict:
-    """Train into ``run``; returns the last metrics. ``resume`` continues from its latest."""
+    """Train into ``run``; returns the last metrics. ``resume`` continues from its latest.
+
+    ``model_factory`` builds the model from its config (the adapter by default);
+    ``conditioning`` maps every episode index of the residual set to a fixed vector that each
+    of its samples passes to the model; ``run_info`` is added to ``config.json``. The residual
+    set is checked whole first; ``resume`` checks the run was trained on it and ``log``s the
+    step it resumes from. SIGINT or SIGTERM saves a checkpoint of the steps done, marks the
+    run unfinished and raises ``Interrupted``.
+    """
     residuals, run = Path(residuals), Path(run)
-    manifest = read_json(residuals / "manifest.json")
-    stats = read_json(residuals / "stats.json")
+    manifest, stats = check_residual_set(residuals)  # every episode file, before any work
     if run.exists() and not resume:
         raise OutputExistsError(run)
-    if resume and not (run / CONFIG).exists():
-        raise InputFileError(run, "nothing to resume (no config.json)")
     dims = {
         "action_dim": len(manifest["action_names"]),
         "force_dim": len(manifest["force_names"]),
         "horizon": int(manifest["config"]["horizon"]),
         "window": int(manifest["config"]["window"]),
     }
+    saved: dict = {}
     if resume:
-        saved = json.loads((run / CONFIG).read_text())
-        adapter = AdapterConfig.from_dict(saved["adapter"])
-        cfg = TrainConfig(**{**saved["train"], "steps": cfg.steps, "device": cfg.device})
+        saved = load_run_config(run)
+        adapter = adapter_config_of(run, saved)
+        check_same_residuals(run, saved, manifest, residuals, dims, adapter.to_dict())
+        try:
+            cfg = TrainConfig(**{**saved["train"], "steps": cfg.steps, "device": cfg.device})
+        except (KeyError, TypeError) as exc:
+            raise InputFileError(run / CONFIG, f"no training configuration ({exc})") from None
     else:
         adapter = AdapterConfig(**{**(adapter or AdapterConfig()).to_dict(), **dims})
     torch.manual_seed(cfg.seed)
     train_eps, val_eps = split_episodes(
         int(manifest["counts"]["episodes"]), cfg.val_fraction, cfg.seed
     )
+    if conditioning is not None:
+        missing = sorted(set(train_eps + val_eps) - set(conditioning))
+        if missing:
+            raise ConfigError(f"no conditioning for episodes {missing} of {residuals}")
     train_data = ResidualDataset(residuals, train_eps)
     val_data = ResidualDataset(residuals, val_eps) if val_eps else None
     if len(train_data) == 0:
         raise InputFileError(residuals, "has no training samples")
-    model = ResidualAdapter(adapter)
+    model = model_factory(adapter)
     model.set_statistics(stats)
     model.to(cfg.device)
     optimizer = torch.optim.AdamW(model.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
-    start = 0
+    start, metrics = 0, {}
     if resume:
+        start, metrics = resume_point(run, cfg.steps, log)
         folder = latest_checkpoint(run)
         if folder is not None:
-            from safetensors.torch import load_file
-
-            model.load_state_dict(load_file(folder / "model.safetensors"))
-            start = int(load_optimizer(folder, optimizer)["step"])
-    else:
-        run.mkdir(parents=True)
-        (run / CONFIG).write_text(
-            json.dumps(
+            load_weights(model, folder)
+            load_optimizer(folder, optimizer)
+        if start >= cfg.steps:
+            write_status(run, start, cfg.steps)
+            return metrics
+    with InterruptGuard() as guard:
+        if not resume:
+            run.mkdir()
+            write_json_atomic(
+                run / CONFIG,
                 {
                     "adapter": adapter.to_dict(),
                     "train": asdict(cfg),
@@ -142,32 +204,43 @@ def train_adapter(
                     "manifest": manifest,
                     "parameters": parameter_count(model),
                     "split": {"train": train_eps, "validation": val_eps},
+                    **(run_info or {}),
                 },
-                indent=1,
             )
+        write_status(run, start, cfg.steps)
+        batcher = ChunkBatcher(
+            train_data, cfg.chunks_per_batch, cfg.steps_per_chunk, cfg.seed + start, conditioning
         )
-    batcher = ChunkBatcher(train_data, cfg.chunks_per_batch, cfg.steps_per_chunk, cfg.seed + start)
-    metrics: dict = {}
-    bar = tqdm(total=cfg.steps, initial=start, desc="train-adapter", disable=not progress)
-    step = start
-    model.train()
-    while step < cfg.steps:
-        batch = batcher.sample().to(cfg.device)
-        loss = weighted_loss(model, batch, cfg.contact_weight)
-        optimizer.zero_grad()
-        loss.backward()
-        torch.nn.utils.clip_grad_norm_(model.parameters(), 1.0)
-        optimizer.step()
-        step += 1
-        metrics = {"step": step, "train_loss": float(loss.detach())}
-        bar.update(1)
-        bar.set_postfix(loss=f"{metrics['train_loss']:.4f}")
-        done = step >= cfg.steps
-        if step % cfg.eval_every == 0 or done:
-            metrics["fit_loss"] = evaluate(model, train_data, cfg)["loss"]
-            if val_data is not None:
-                metrics.update({f"val_{k}": v for k, v in evaluate(model, val_data, cfg).items()})
-        if step % cfg.checkpoint_every == 0 or done:
-            save_checkpoint(run, step, model, optimizer, metrics)
-    bar.close()
+        bar = tqdm(total=cfg.steps, initial=start, desc="train-adapter", disable=not progress)
+        step = start
+        model.train()
+        while step < cfg.steps and guard.signum is None:
+            batch = batcher.sample().to(cfg.device)
+            loss = weighted_loss(model, batch, cfg.contact_weight)
+            optimizer.zero_grad()
+            loss.backward()
+            torch.nn.utils.clip_grad_norm_(model.parameters(), 1.0)
+            optimizer.step()
+            step += 1
+            metrics = {"step": step, "train_loss": float(loss.detach())}
+            bar.update(1)
+            bar.set_postfix(loss=f"{metrics['train_loss']:.4f}")
+            done = step >= cfg.steps
+            if step % cfg.eval_every == 0 or done:
+                metrics["fit_loss"] = evaluate(model, train_data, cfg, conditioning)["loss"]
+                if val_data is not None:
+                    val = evaluate(model, val_data, cfg, conditioning)
+                    metrics.update({f"val_{k}": v for k, v in val.items()})
+            if step % cfg.checkpoint_every == 0 or done:
+                save_checkpoint(run, step, model, optimizer, metrics)
+                write_status(run, step, cfg.steps)
+        bar.close()
+        if guard.signum is not None and step < cfg.steps:
+            if latest_checkpoint(run) is None or step % cfg.checkpoint_every:
+                save_checkpoint(run, step, model, optimizer, {**metrics, "interrupted": True})
+            write_status(run, step, cfg.steps)
+            guard.raise_if_interrupted(
+                f"{run}: checkpoint of step {step} of {cfg.steps} kept, marked unfinished; "
+                "continue with --resume"
+            )
     return metrics

@@ -2,7 +2,8 @@
 against the simulation-only loop (the same episode, cameras rendered, nothing written)
 measured in the same run. The recorder may add at most 20% on top of the simulation.
 
-Run: ``uv run python benchmarks/record_speed.py [--tasks ...] [--seed S]``.
+Run: ``uv run python benchmarks/record_speed.py [--tasks ...] [--seed S] [--repeat N]``; with
+``--repeat`` each wall time is the best of N alternating runs (a shared machine is noisy).
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ def simulate(task: str, seed: int) -> tuple[float, float]:
 
 
 def record(task: str, seed: int, folder: Path) -> tuple[float, float, float]:
+    folder.mkdir(parents=True, exist_ok=True)
     with Episode(task, seed) as episode:
         start = time.perf_counter()
         summary = record_episode(episode, folder / f"{task}.mcap")
@@ -40,12 +42,17 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--tasks", nargs="*", default=TASKS.names())
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--repeat", type=int, default=1, help="best of N runs of each")
     args = parser.parse_args()
     print(f"{'task':<20} {'sim x RT':>9} {'record x RT':>12} {'MB/s':>7} {'record/sim':>11}")
     with tempfile.TemporaryDirectory() as tmp:
         for task in args.tasks:
-            sim, sim_wall = simulate(task, args.seed)
-            rec, rec_wall, mb = record(task, args.seed, Path(tmp))
+            sim_wall = rec_wall = float("inf")
+            for i in range(args.repeat):
+                sim, wall = simulate(task, args.seed)
+                sim_wall = min(sim_wall, wall)
+                rec, wall, mb = record(task, args.seed, Path(tmp) / str(i))
+                rec_wall = min(rec_wall, wall)
             print(
                 f"{task:<20} {sim / sim_wall:9.2f} {rec / rec_wall:12.2f} "
                 f"{mb / rec_wall:7.2f} {rec_wall / sim_wall:11.2f}"

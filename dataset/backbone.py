@@ -10,6 +10,8 @@ from abc import ABC, abstractmethod
 
 import numpy as np
 
+from dataset.force_state import PLAIN_STATE_NAMES
+
 Observation = dict[str, np.ndarray | str]
 
 
@@ -27,7 +29,14 @@ class Backbone(ABC):
     @property
     @abstractmethod
     def input_keys(self) -> frozenset[str]:
-        """The observation features it reads (never forces, torques or hidden parameters)."""
+        """The observation features it reads (never hidden parameters; forces and torques only
+        inside ``observation.state``, when :attr:`state_names` says so)."""
+
+    @property
+    def state_names(self) -> tuple[str, ...]:
+        """The layout of the ``observation.state`` it reads (``dataset.force_state``): the
+        joints alone unless a backbone says otherwise."""
+        return PLAIN_STATE_NAMES
 
     @abstractmethod
     def predict_chunk(self, observation: Observation) -> np.ndarray:

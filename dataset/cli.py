@@ -10,6 +10,7 @@ from dataset.backbones.registry import BACKBONE_KINDS, make_backbone
 from dataset.export import CODECS, export
 from dataset.residual_config import ResidualConfig
 from dataset.residuals import build_residuals
+from teleop.errors import require_output
 
 
 def _cmd_export(args: argparse.Namespace) -> int:
@@ -19,6 +20,7 @@ def _cmd_export(args: argparse.Namespace) -> int:
         repo_id=args.repo_id,
         codec=args.codec,
         include_incomplete=args.include_incomplete,
+        state_with_force=args.state_with_force,
         log=lambda line: print(line, file=sys.stderr),
         progress=not args.quiet,
     )
@@ -38,6 +40,7 @@ def _cmd_residuals(args: argparse.Namespace) -> int:
         stride=args.stride,
         latency=args.latency,
     )
+    require_output("--out", args.out)  # before the backbone loads
     backbone = make_backbone(args.backbone)
     manifest = build_residuals(
         args.root,
@@ -73,6 +76,12 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--include-incomplete",
         action="store_true",
         help="also export incomplete and failed episodes",
+    )
+    p.add_argument(
+        "--state-with-force",
+        action="store_true",
+        help="observation.state = joints, gripper, wrench (6) and external joint torques (7), "
+        "21 named dims, so stock lerobot policies see force; the separate features stay",
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_cmd_export)

@@ -3,10 +3,13 @@
 A new dataset is built in a temporary folder beside ROOT and moved into place only after
 ``finalize``; appending copies ROOT there first. An interrupted export leaves ROOT as it was.
 Corrupt files are skipped with a message; incomplete or failed episodes too, unless asked for.
+With ``state_with_force``, ``observation.state`` also holds the wrench and the external torques
+(``dataset.force_state``), the only place lerobot's stock policies read proprioception from.
 """
 
 from __future__ import annotations
 
+import json
 import os
 import shutil
 from collections.abc import Callable
@@ -17,13 +20,19 @@ from tqdm import tqdm
 
 from dataset.features import (
     CAMERAS,
+    EFFORT,
     FPS,
+    RECORDING_ID,
     ROBOT_TYPE,
+    STATE,
+    WRENCH,
+    EpisodeFrames,
     decode_jpeg,
     episode_frames,
     image_key,
     lerobot_features,
 )
+from dataset.force_state import FORCE_STATE_NAMES, PLAIN_STATE_NAMES, state_with_force
 from dataset.sources import SourceEntry, read_sources, write_sources
 from recorder.reader import episode_files, read_episode
 from recorder.recorded_episode import RecordedEpisode
@@ -49,6 +58,27 @@ def _image_size(episode: RecordedEpisode) -> tuple[int, int]:
         )
     h, w = decode_jpeg(episode.images["left"][0]).shape[:2]
     return h, w
+
+
+def _stored_state_names(root: Path) -> tuple[str, ...]:
+    """The names of ``observation.state`` in an existing dataset's ``meta/info.json``."""
+    try:
+        info = json.loads((root / "meta/info.json").read_text())
+        return tuple(info["features"][STATE]["names"])
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        raise InputFileError(
+            root / "meta/info.json", f"no observation.state names ({exc})"
+        ) from None
+
+
+def _frames(episode: RecordedEpisode, with_force: bool) -> EpisodeFrames:
+    frames = episode_frames(episode)
+    if not with_force:
+        return frames
+    v = frames.values
+    return EpisodeFrames(
+        {**v, STATE: state_with_force(v[STATE], v[WRENCH], v[EFFORT])}, frames.task
+    )
 
 
 def _plan(files: list[Path], known: set[str], include_incomplete: bool, log) -> list[Path]:
@@ -81,10 +111,12 @@ def export(
     repo_id: str = "local/vtb",
     codec: Codec = "h264",
     include_incomplete: bool = False,
+    state_with_force: bool = False,
     log: Callable[[str], None] = print,
     progress: bool = True,
 ) -> ExportReport:
-    """Convert recordings into ``root`` (created or appended to); see the module doc."""
+    """Convert recordings into ``root`` (created or appended to); see the module doc. Appending
+    keeps the dataset's state layout: ``state_with_force`` must match it."""
     from lerobot.configs.video import RGBEncoderConfig
     from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
@@ -93,6 +125,13 @@ def export(
     root = Path(root)
     if root.exists() and not (root / "meta/info.json").exists():
         raise InputFileError(root, "exists but is not a LeRobot dataset")
+    state_names = FORCE_STATE_NAMES if state_with_force else PLAIN_STATE_NAMES
+    if root.exists() and (stored := _stored_state_names(root)) != state_names:
+        flag = "with" if stored == FORCE_STATE_NAMES else "without"
+        raise ConfigError(
+            f"{root} holds observation.state of {len(stored)} dims ({flag} force): "
+            f"append {flag} --state-with-force"
+        )
     existing = read_sources(root) if root.exists() else []
     report = ExportReport(root)
 
@@ -123,7 +162,7 @@ def export(
             ds = LeRobotDataset.create(
                 repo_id,
                 FPS,
-                lerobot_features(*size),
+                lerobot_features(*size, state_names),
                 root=tmp,
                 robot_type=ROBOT_TYPE,
                 use_videos=True,
@@ -138,12 +177,14 @@ def export(
             if _image_size(ep) != size:
                 skip(f"skip {path}: camera size {_image_size(ep)} differs from {size}")
                 continue
-            frames = episode_frames(ep)
+            frames = _frames(ep, state_with_force)
             for i in range(len(ep)):
-                frame = frames.frame(i)
+                frame: dict = frames.frame(i)
                 for cam in CAMERAS:
                     frame[image_key(cam)] = decode_jpeg(ep.images[cam][i])
                 frame["task"] = frames.task
+                if RECORDING_ID in ds.meta.features:  # absent in exports older than the column
+                    frame[RECORDING_ID] = ep.episode_id
                 ds.add_frame(frame)
             ds.save_episode()
             entries.append(

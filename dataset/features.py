@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import cv2
@@ -28,6 +29,9 @@ EE_POSE = "observation.ee_pose"
 ACTION = "action"
 EE_POSE_DESIRED = "ee_pose_desired"
 CAPTURE_TIME = "capture_time"
+RECORDING_ID = "recording_id"
+"""Per-frame string: the source recording's episode id (``task_seed``). A data column survives
+lerobot's edit tools (delete, split, merge), which drop extra files in ``meta/``."""
 
 
 def joint_state(q: np.ndarray) -> np.ndarray:
@@ -40,8 +44,11 @@ def image_key(camera: str) -> str:
     return f"observation.images.{camera}"
 
 
-def lerobot_features(height: int, width: int) -> dict[str, dict]:
-    """The feature dict given to ``LeRobotDataset.create``; every feature has names."""
+def lerobot_features(
+    height: int, width: int, state_names: Sequence[str] = STATE_NAMES
+) -> dict[str, dict]:
+    """The feature dict given to ``LeRobotDataset.create``; every numeric feature has names.
+    ``state_names`` lays out ``observation.state`` (``dataset.force_state``)."""
 
     def vec(names: list[str]) -> dict:
         return {"dtype": "float32", "shape": (len(names),), "names": names}
@@ -56,7 +63,7 @@ def lerobot_features(height: int, width: int) -> dict[str, dict]:
     }
     features.update(
         {
-            STATE: vec(STATE_NAMES),
+            STATE: vec(list(state_names)),
             ENV_STATE: vec(ENV_NAMES),
             WRENCH: vec(WRENCH_NAMES),
             EFFORT: vec(list(ARM_JOINTS)),
@@ -64,6 +71,7 @@ def lerobot_features(height: int, width: int) -> dict[str, dict]:
             ACTION: vec(STATE_NAMES),
             EE_POSE_DESIRED: vec(POSE_NAMES),
             CAPTURE_TIME: {"dtype": "float32", "shape": (1,), "names": ["seconds"]},
+            RECORDING_ID: {"dtype": "string", "shape": (1,), "names": None},
         }
     )
     return features

@@ -9,11 +9,16 @@ RES/episodes/NNNNNN.npz, one per episode, each holding the series once:
     forces  (N, F)    force series (external joint torques or the wrench)
     contact (N,)      contact flags from the estimated force
 Samples are (episode, chunk, step) indices; windows are sliced on the fly, never stored.
+Opening a set (``check_residual_set``, and every ``ResidualDataset``) reads the manifest, the
+statistics and every episode file's array headers, so a damaged set is refused whole, naming
+the file, before any training.
 """
 
 from __future__ import annotations
 
 import json
+import zipfile
+import zlib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -24,6 +29,7 @@ from teleop.errors import InputFileError
 
 MANIFEST = "manifest.json"
 STATS = "stats.json"
+ARRAYS = ("chunks", "start", "targets", "forces", "contact")
 
 
 @dataclass(frozen=True)
@@ -51,7 +57,7 @@ class ResidualEpisode:
                 return ResidualEpisode(
                     z["chunks"], z["start"], z["targets"], z["forces"], z["contact"]
                 )
-        except (OSError, KeyError, ValueError) as exc:
+        except (OSError, KeyError, ValueError, EOFError, zipfile.BadZipFile, zlib.error) as exc:
             raise InputFileError(path, f"unreadable residual episode ({exc})") from None
 
     def window(self, frame: int, n: int) -> np.ndarray:
@@ -62,11 +68,82 @@ class ResidualEpisode:
 
 def read_json(path: Path) -> dict:
     try:
-        return json.loads(path.read_text())
-    except FileNotFoundError:
+        data = json.loads(path.read_text())
+    except (FileNotFoundError, NotADirectoryError):
         raise InputFileError(path, "missing: not a residual dataset") from None
-    except ValueError as exc:
+    except (ValueError, OSError) as exc:
         raise InputFileError(path, f"unreadable ({exc})") from None
+    if not isinstance(data, dict):
+        raise InputFileError(path, "not a JSON object")
+    return data
+
+
+def _array_shapes(path: Path) -> dict[str, tuple[int, ...]]:
+    """The shape of each array in an episode file, from its headers (no data is decompressed)."""
+    shapes = {}
+    try:
+        with zipfile.ZipFile(path) as zf:
+            for key in ARRAYS:
+                with zf.open(f"{key}.npy") as f:
+                    version = np.lib.format.read_magic(f)
+                    read = (
+                        np.lib.format.read_array_header_1_0
+                        if version == (1, 0)
+                        else np.lib.format.read_array_header_2_0
+                    )
+                    shapes[key] = tuple(read(f)[0])
+    except FileNotFoundError:
+        raise InputFileError(path, "missing episode file") from None
+    except KeyError as exc:
+        raise InputFileError(path, f"not a residual episode (no {exc})") from None
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile, zlib.error) as exc:
+        raise InputFileError(path, f"truncated or damaged episode file ({exc})") from None
+    return shapes
+
+
+def _episode_problem(shapes: dict[str, tuple[int, ...]], horizon: int, dims: tuple[int, int]):
+    chunks, forces = shapes["chunks"], shapes["forces"]
+    if len(chunks) != 3 or chunks[1:] != (horizon, dims[0]):
+        return f"chunks of shape {chunks}, expected (C, {horizon}, {dims[0]})"
+    if shapes["targets"] != chunks or shapes["start"] != chunks[:1]:
+        return f"targets {shapes['targets']} and start {shapes['start']} do not match {chunks}"
+    if len(forces) != 2 or forces[1] != dims[1] or shapes["contact"] != forces[:1]:
+        return f"forces {forces} and contact {shapes['contact']}, expected (N, {dims[1]}), (N,)"
+    return None
+
+
+def check_residual_set(root: str | Path) -> tuple[dict, dict]:
+    """(manifest, stats) of the residual set at ``root``, after checking the two files and
+    every episode file's headers against the manifest's counts and sizes."""
+    root = Path(root)
+    manifest = read_json(root / MANIFEST)
+    stats = read_json(root / STATS)
+    try:
+        count = int(manifest["counts"]["episodes"])
+        horizon = int(manifest["config"]["horizon"])
+        int(manifest["config"]["window"])
+        dims = (len(manifest["action_names"]), len(manifest["force_names"]))
+    except (KeyError, TypeError, ValueError) as exc:
+        raise InputFileError(root / MANIFEST, f"not a residual manifest (no {exc})") from None
+    if count < 1:
+        raise InputFileError(root / MANIFEST, "lists no episodes")
+    try:
+        sizes = {
+            "chunk": len(stats["chunk"]["mean"]),
+            "forces": len(stats["forces"]["mean"]),
+            "target_abs_p99_contact": len(stats["target_abs_p99_contact"]),
+        }
+    except (KeyError, TypeError) as exc:
+        raise InputFileError(root / STATS, f"not residual statistics (no {exc})") from None
+    expected = {"chunk": dims[0], "forces": dims[1], "target_abs_p99_contact": dims[0]}
+    if sizes != expected:
+        raise InputFileError(root / STATS, f"sizes {sizes}, the manifest says {expected}")
+    for i in range(count):
+        path = root / "episodes" / f"{i:06d}.npz"
+        problem = _episode_problem(_array_shapes(path), horizon, dims)
+        if problem:
+            raise InputFileError(path, problem)
+    return manifest, stats
 
 
 class ResidualDataset(torch.utils.data.Dataset):
@@ -74,8 +151,7 @@ class ResidualDataset(torch.utils.data.Dataset):
 
     def __init__(self, root: str | Path, episodes: list[int] | None = None) -> None:
         self.root = Path(root)
-        self.manifest = read_json(self.root / MANIFEST)
-        self.stats = read_json(self.root / STATS)
+        self.manifest, self.stats = check_residual_set(self.root)
         self.window_size = int(self.manifest["config"]["window"])
         count = int(self.manifest["counts"]["episodes"])
         chosen = list(range(count)) if episodes is None else list(episodes)

@@ -22,11 +22,12 @@ from dataset.action_space import (
 )
 from dataset.backbone import Backbone
 from dataset.features import ACTION, EE_POSE, EE_POSE_DESIRED, EFFORT, STATE, WRENCH
+from dataset.force_state import PLAIN_STATE_NAMES, reads_force, state_layout, state_with_force
 from dataset.lerobot_root import open_dataset
 from dataset.residual_config import ResidualConfig
 from dataset.residual_store import MANIFEST, STATS, ResidualEpisode
 from dataset.sources import read_sources
-from teleop.errors import ConfigError, OutputExistsError
+from teleop.errors import ConfigError, require_output
 from teleop.tasks.registry import TASKS
 
 
@@ -38,14 +39,21 @@ def _columns(ds, start: int, stop: int, keys) -> dict[str, np.ndarray]:
 ARRAY_KEYS = (STATE, ACTION, WRENCH, EFFORT, EE_POSE, EE_POSE_DESIRED)
 
 
-def _observations(ds, start: int, stop: int, keys: frozenset[str]) -> list[dict]:
-    """Per-frame observations with the backbone's keys (videos decoded only if it reads them)."""
+def _observations(ds, start: int, stop: int, backbone: Backbone) -> list[dict]:
+    """Per-frame observations with the backbone's keys (videos decoded only if it reads them);
+    a backbone whose state has force gets it built from the wrench and effort columns."""
+    keys = backbone.input_keys
     missing = sorted(k for k in keys if k not in ds.meta.features)
     if missing:
         raise ConfigError(f"the backbone reads features the dataset lacks: {', '.join(missing)}")
     visual = sorted(k for k in keys if k.startswith("observation.images."))
     columns = _columns(ds, start, stop, [*sorted(keys - set(visual)), "task_index"])
     task_index = columns.pop("task_index")
+    if STATE in columns and reads_force(backbone.state_names):
+        stored = ds.meta.features[STATE]
+        if state_layout(stored.get("names"), int(stored["shape"][0])) == PLAIN_STATE_NAMES:
+            parts = _columns(ds, start, stop, (WRENCH, EFFORT))
+            columns[STATE] = state_with_force(columns[STATE], parts[WRENCH], parts[EFFORT])
     tasks = ds.meta.tasks.index
     out = []
     for f in range(stop - start):
@@ -147,8 +155,7 @@ def build_residuals(
 ) -> dict:
     """Write the residual dataset of every episode in ``root``; returns the manifest."""
     root, out = Path(root), Path(out)
-    if out.exists():
-        raise OutputExistsError(out)
+    require_output("--out", out)  # its folder must exist; it must not
     if backbone.horizon < config.horizon:
         raise ConfigError(
             f"backbone {backbone.id} predicts {backbone.horizon} steps, "
@@ -171,7 +178,7 @@ def build_residuals(
         for i in range(ds.meta.total_episodes):
             start, stop = int(bounds[i]["dataset_from_index"]), int(bounds[i]["dataset_to_index"])
             arrays = _columns(ds, start, stop, ARRAY_KEYS)
-            observations = _observations(ds, start, stop, backbone.input_keys)
+            observations = _observations(ds, start, stop, backbone)
             episode = build_episode(backbone, observations, arrays, config, kinematics)
             episode.save(tmp / "episodes" / f"{i:06d}.npz")
             episodes.append(episode)

@@ -1,6 +1,9 @@
-"""Which recording each exported episode came from: ``meta/vtb_sources.json`` in the root.
+"""Which recording each exported episode came from.
 
-LeRobot ignores the file; the export reads it to append only recordings not already there.
+The authority is the per-frame ``recording_id`` column in the data files, which lerobot's edit
+tools keep (they renumber episodes and drop extra files in ``meta/``). ``meta/vtb_sources.json``
+adds what the column does not hold (the file, completeness, success) for the episodes the last
+``vtb export`` wrote; LeRobot ignores it. Exports older than the column are read from it alone.
 """
 
 from __future__ import annotations
@@ -9,6 +12,7 @@ import json
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
+from dataset.features import RECORDING_ID
 from teleop.errors import InputFileError
 
 SOURCES_FILE = "meta/vtb_sources.json"
@@ -20,20 +24,66 @@ class SourceEntry:
     episode_id: str
     """The recording's identity (``task_seed``)."""
     file: str
-    complete: bool
+    """The MCAP file it was exported from; empty when only the data column is left."""
+    complete: bool | None
     success_strict: bool | None
 
 
-def read_sources(root: Path) -> list[SourceEntry]:
+def recording_ids(root: Path) -> dict[int, str] | None:
+    """episode_index -> recording id from the data column; None if the dataset has none."""
+    import pyarrow.parquet as pq
+
+    info = json.loads((root / "meta/info.json").read_text())
+    if RECORDING_ID not in info.get("features", {}):
+        return None
+    files = sorted((root / "data").glob("*/*.parquet"))
+    try:
+        table = pq.read_table(files, columns=["episode_index", RECORDING_ID]) if files else None
+    except (OSError, ValueError) as exc:
+        raise InputFileError(root / "data", f"unreadable {RECORDING_ID} column ({exc})") from None
+    out: dict[int, str] = {}
+    if table is not None:
+        for index, rid in zip(
+            table.column("episode_index").to_pylist(),
+            table.column(RECORDING_ID).to_pylist(),
+            strict=True,
+        ):
+            if out.setdefault(int(index), rid) != rid:
+                raise InputFileError(root, f"episode {index} mixes recordings {out[index]}, {rid}")
+    return out
+
+
+def _listed(root: Path) -> list[SourceEntry] | None:
     path = root / SOURCES_FILE
     if not path.exists():
-        if (root / "meta/info.json").exists():
-            raise InputFileError(path, "missing: the dataset was not made by vtb export")
-        return []
+        return None
     try:
         return [SourceEntry(**row) for row in json.loads(path.read_text())]
     except (ValueError, TypeError) as exc:
         raise InputFileError(path, f"unreadable ({exc})") from None
+
+
+def read_sources(root: Path) -> list[SourceEntry]:
+    """One entry per episode, in episode order; [] when ``root`` is not a dataset yet."""
+    if not (root / "meta/info.json").exists():
+        return []
+    listed = _listed(root)
+    ids = recording_ids(root)
+    if ids is None:
+        if listed is None:
+            raise InputFileError(
+                root / SOURCES_FILE, "missing: the dataset was not made by vtb export"
+            )
+        return listed
+    details = {e.episode_id: e for e in listed or []}
+    out = []
+    for index in sorted(ids):
+        known = details.get(ids[index])
+        file, complete, success = (
+            (known.file, known.complete, known.success_strict) if known else ("", None, None)
+        )
+        out.append(SourceEntry(index, ids[index], file, complete, success))
+    return out
 
 
 def write_sources(root: Path, entries: list[SourceEntry]) -> None:

@@ -8,7 +8,7 @@ from typing import Any
 import cv2
 import numpy as np
 
-from recorder.ros2_types import BASE_FRAME, Topic
+from recorder.ros2_types import BASE_FRAME, CAMERA_TOPICS, Topic, optical_frame
 from teleop.panda_model import ARM_JOINTS, FINGER_JOINTS
 from teleop.sample import Pose, Sample
 
@@ -17,18 +17,18 @@ COMMAND_NAMES = [*ARM_JOINTS, "gripper"]
 ARM_NAMES = list(ARM_JOINTS)
 
 
-def stamp(time: float) -> dict[str, int]:
-    ns = int(round(time * 1e9))
+def stamp(ns: int) -> dict[str, int]:
+    """builtin_interfaces/Time of a log time in ns."""
     return {"sec": ns // 1_000_000_000, "nanosec": ns % 1_000_000_000}
 
 
-def _header(time: float, frame: str = BASE_FRAME) -> dict[str, Any]:
-    return {"stamp": stamp(time), "frame_id": frame}
+def _header(ns: int, frame: str = BASE_FRAME) -> dict[str, Any]:
+    return {"stamp": stamp(ns), "frame_id": frame}
 
 
-def _joints(time, names, position=(), velocity=(), effort=()) -> dict[str, Any]:
+def _joints(ns: int, names, position=(), velocity=(), effort=()) -> dict[str, Any]:
     return {
-        "header": _header(time),
+        "header": _header(ns),
         "name": names,
         "position": [float(v) for v in position],
         "velocity": [float(v) for v in velocity],
@@ -36,10 +36,10 @@ def _joints(time, names, position=(), velocity=(), effort=()) -> dict[str, Any]:
     }
 
 
-def _pose(time: float, pose: Pose) -> dict[str, Any]:
+def _pose(ns: int, pose: Pose) -> dict[str, Any]:
     p, q = pose.position, pose.quaternion
     return {
-        "header": _header(time),
+        "header": _header(ns),
         "pose": {
             "position": {"x": float(p[0]), "y": float(p[1]), "z": float(p[2])},
             "orientation": {"x": float(q[0]), "y": float(q[1]), "z": float(q[2]), "w": float(q[3])},
@@ -47,9 +47,9 @@ def _pose(time: float, pose: Pose) -> dict[str, Any]:
     }
 
 
-def _wrench(time: float, w: np.ndarray) -> dict[str, Any]:
+def _wrench(ns: int, w: np.ndarray) -> dict[str, Any]:
     return {
-        "header": _header(time),
+        "header": _header(ns),
         "wrench": {
             "force": {"x": float(w[0]), "y": float(w[1]), "z": float(w[2])},
             "torque": {"x": float(w[3]), "y": float(w[4]), "z": float(w[5])},
@@ -58,20 +58,27 @@ def _wrench(time: float, w: np.ndarray) -> dict[str, Any]:
 
 
 def encode_jpeg(rgb: np.ndarray, quality: int) -> bytes:
-    ok, buf = cv2.imencode(".jpg", rgb[:, :, ::-1], [cv2.IMWRITE_JPEG_QUALITY, quality])
+    """JPEG of an RGB (H, W, 3) uint8 image. The channel swap is a contiguous copy first:
+    OpenCV encodes a reversed-stride view about four times slower (0.48 against 0.14 ms)."""
+    bgr = cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR)
+    ok, buf = cv2.imencode(".jpg", bgr, [cv2.IMWRITE_JPEG_QUALITY, quality])
     if not ok:
         raise ValueError("JPEG encoding failed")
     return buf.tobytes()
 
 
-def sample_messages(sample: Sample, jpeg_quality: int = 90) -> list[tuple[Topic, Any]]:
-    """All payloads of one sample: ROS 2 messages as dicts, JSON topics as bytes."""
-    t = sample.time
+def sample_messages(
+    sample: Sample, log_time: int, jpeg_quality: int = 90
+) -> list[tuple[Topic, Any]]:
+    """All payloads of one sample stamped ``log_time`` (ns, see :mod:`recorder.clock`): ROS 2
+    messages as dicts, JSON topics as bytes."""
+    t = log_time
     out: list[tuple[Topic, Any]] = []
     if sample.images is not None:
-        for topic, name in ((Topic.LEFT_IMAGE, "left"), (Topic.WRIST_IMAGE, "wrist")):
+        for name, (topic, _) in CAMERA_TOPICS.items():
             data = encode_jpeg(sample.images[name], jpeg_quality)
-            out.append((topic, {"header": _header(t, name), "format": "jpeg", "data": data}))
+            header = _header(t, optical_frame(name))
+            out.append((topic, {"header": header, "format": "jpeg", "data": data}))
     out += [
         (Topic.JOINT_STATES, _joints(t, JOINT_NAMES, sample.q, sample.qd, sample.tau)),
         (Topic.JOINT_COMMAND, _joints(t, COMMAND_NAMES, [*sample.q_des, sample.gripper_command])),
@@ -99,6 +106,7 @@ def sample_messages(sample: Sample, jpeg_quality: int = 90) -> list[tuple[Topic,
                     "loose": progress.loose,
                     "strict": progress.strict,
                     "cue": round(progress.phase_cue, 6),
+                    "sim_time": round(sample.time, 9),
                 }
             ).encode(),
         )

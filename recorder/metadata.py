@@ -45,10 +45,14 @@ class EpisodeHeader:
     versions: dict[str, str]
     source: str
     """What drove the follower: ``teleop`` or a policy's name."""
+    start_time_ns: int = 0
+    """UTC ns at simulation time 0: every log time is this plus the simulation time (see
+    :mod:`recorder.clock`); 0 in files recorded before the stamping existed."""
 
     def to_record(self) -> dict[str, str]:
         out = {k: v if isinstance(v, str) else json.dumps(v) for k, v in asdict(self).items()}
         out["seed"] = str(self.seed)
+        out["start_time_ns"] = str(self.start_time_ns)
         return out
 
     @staticmethod
@@ -63,6 +67,7 @@ class EpisodeHeader:
             config=json.loads(data["config"]),
             versions=json.loads(data["versions"]),
             source=data.get("source", "teleop"),
+            start_time_ns=int(data.get("start_time_ns", "0")),
         )
 
 

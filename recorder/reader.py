@@ -3,6 +3,7 @@
 ``read_episode`` accepts complete and damaged files (``*.mcap`` and ``*.mcap.partial``). It
 raises :class:`~teleop.errors.InputFileError` naming the file and the problem for a file that is
 not MCAP, missing channels, a wrong schema, gaps, non-monotonic times, NaNs or a wrong rate.
+Log times are wall-clock stamps (:mod:`recorder.clock`); ``time`` is simulation seconds from 0.
 """
 
 from __future__ import annotations
@@ -25,6 +26,11 @@ SAMPLE_RATE = 30.0
 RATE_TOLERANCE = 0.05
 GAP_FACTOR = 1.5
 """A step longer than this many sample periods is a gap."""
+UNREAD_TOPICS = frozenset(
+    t.value
+    for t in (Topic.ROBOT_DESCRIPTION, Topic.TF_STATIC, Topic.TF, Topic.LEFT_INFO, Topic.WRIST_INFO)
+)
+"""For other tools (Foxglove, Rerun, ROS 2): their log times are checked, payloads not decoded."""
 
 
 def _decode_all(
@@ -79,14 +85,15 @@ def _check_channels(path: Path, contents: McapContents) -> None:
             raise InputFileError(path, f"channel {topic} has schema {name}, expected {spec.schema}")
 
 
-def _grid(path: Path, by_topic, complete: bool) -> np.ndarray:
-    """The sample log times (ns): those of the joint states, checked for order, gaps, rate."""
+def _grid(path: Path, by_topic, complete: bool, origin: int) -> np.ndarray:
+    """The sample log times (ns): those of the joint states, checked for order, gaps, rate.
+    ``origin`` (ns) is the log time of simulation time 0, for the messages."""
     for topic, items in by_topic.items():
         times = np.array([t for t, _ in items], dtype=np.int64)
         if len(times) > 1 and np.any(np.diff(times) <= 0):
             k = int(np.argmax(np.diff(times) <= 0)) + 1
             raise InputFileError(
-                path, f"non-monotonic times on {topic} at t={times[k] / 1e9:.3f} s"
+                path, f"non-monotonic times on {topic} at t={(times[k] - origin) / 1e9:.3f} s"
             )
     grid = np.array([t for t, _ in by_topic[Topic.JOINT_STATES.value]], dtype=np.int64)
     if not complete:  # a cut file may end mid-sample: keep the samples every channel reached
@@ -102,7 +109,8 @@ def _grid(path: Path, by_topic, complete: bool) -> np.ndarray:
         if np.any(steps > GAP_FACTOR * period):
             k = int(np.argmax(steps > GAP_FACTOR * period))
             raise InputFileError(
-                path, f"gap of {steps[k]:.3f} s at t={grid[k] / 1e9:.3f} s on the sample grid"
+                path,
+                f"gap of {steps[k]:.3f} s at t={(grid[k] - origin) / 1e9:.3f} s on the sample grid",
             )
         rate = 1.0 / float(np.median(steps))
         if abs(rate - SAMPLE_RATE) > RATE_TOLERANCE * SAMPLE_RATE:
@@ -110,14 +118,14 @@ def _grid(path: Path, by_topic, complete: bool) -> np.ndarray:
     return grid
 
 
-def _aligned(path: Path, by_topic, topic: Topic, grid: np.ndarray) -> list[object]:
+def _aligned(path: Path, by_topic, topic: Topic, grid: np.ndarray, origin: int) -> list[object]:
     items = dict(by_topic.get(topic.value, []))
     missing = [t for t in grid if t not in items]
     if missing:
         raise InputFileError(
             path,
             f"{topic.value} has {len(grid) - len(missing)} of {len(grid)} samples "
-            f"(first missing at t={missing[0] / 1e9:.3f} s)",
+            f"(first missing at t={(missing[0] - origin) / 1e9:.3f} s)",
         )
     return [items[t] for t in grid]
 
@@ -163,6 +171,14 @@ def _pose_rows(msgs) -> list[list[float]]:
     ]
 
 
+def _origin(path: Path, record: dict[str, str] | None) -> int:
+    """Log time (ns) of simulation time 0: the header's ``start_time_ns``; 0 in older files."""
+    try:
+        return int((record or {}).get("start_time_ns", "0"))
+    except ValueError:
+        raise InputFileError(path, "bad episode metadata (start_time_ns)") from None
+
+
 def read_episode(path: str | Path, *, images: bool = True) -> RecordedEpisode:
     """Open, validate and align one episode file; ``images=False`` skips the JPEG payloads."""
     path = Path(path)
@@ -178,12 +194,14 @@ def read_episode(path: str | Path, *, images: bool = True) -> RecordedEpisode:
     )
     _check_channels(path, contents)
     image_topics = frozenset({Topic.LEFT_IMAGE.value, Topic.WRIST_IMAGE.value})
-    by_topic = _decode_all(path, contents, frozenset() if images else image_topics)
-    grid = _grid(path, by_topic, complete)
+    skip = UNREAD_TOPICS | (frozenset() if images else image_topics)
+    by_topic = _decode_all(path, contents, skip)
+    origin = _origin(path, final or start)
+    grid = _grid(path, by_topic, complete, origin)
     leader = bool(by_topic.get(Topic.LEADER_JOINT_STATES.value))  # absent when a policy drives
 
     def rows(topic: Topic):
-        return _aligned(path, by_topic, topic, grid)
+        return _aligned(path, by_topic, topic, grid, origin)
 
     js = rows(Topic.JOINT_STATES)
     cmd = _array(
@@ -230,7 +248,9 @@ def read_episode(path: str | Path, *, images: bool = True) -> RecordedEpisode:
                 cameras[name] = [bytes(m.data) for m in rows(topic)]
     events = [
         RecordedEvent(
-            float(e.get("time", t / 1e9)), str(e.get("kind", "")), str(e.get("reason", ""))
+            float(e.get("time", (t - origin) / 1e9)),
+            str(e.get("kind", "")),
+            str(e.get("reason", "")),
         )
         for t, e in by_topic.get(Topic.EVENTS.value, [])
     ]
@@ -244,7 +264,7 @@ def read_episode(path: str | Path, *, images: bool = True) -> RecordedEpisode:
         complete=complete,
         header=header,
         outcome=outcome,
-        time=grid / 1e9,
+        time=(grid - origin) / 1e9,
         images=cameras,
         events=events,
         **fields,

@@ -7,7 +7,9 @@ from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
+from recorder.clock import recording_start_ns
 from recorder.metadata import EpisodeHeader, EpisodeOutcome, software_versions
+from recorder.scene_frames import SceneFrames, scene_frames
 from recorder.writer import EpisodeWriter, partial_path
 from teleop.config import TeleopConfig
 from teleop.errors import ConfigError, OutputExistsError
@@ -35,7 +37,10 @@ class RecordedSummary:
     megabytes: float
 
 
-def header_for(episode: Episode, source: str = "teleop") -> EpisodeHeader:
+def header_for(
+    episode: Episode, source: str = "teleop", start_time_ns: int | None = None
+) -> EpisodeHeader:
+    """The start metadata; ``start_time_ns`` defaults to :func:`recording_start_ns`."""
     return EpisodeHeader(
         episode_id=episode_id(episode.task.name, episode.seed),
         task=episode.task.name,
@@ -46,6 +51,19 @@ def header_for(episode: Episode, source: str = "teleop") -> EpisodeHeader:
         config=asdict(episode.config),
         versions=software_versions(),
         source=source,
+        start_time_ns=recording_start_ns() if start_time_ns is None else start_time_ns,
+    )
+
+
+def scene_of(episode: Episode) -> SceneFrames:
+    """The robot description, transforms and camera models of an episode's scene."""
+    camera = episode.config.camera
+    return scene_frames(
+        episode.model,
+        episode.task.tool,
+        dict(episode.variation.visible),
+        camera.width,
+        camera.height,
     )
 
 
@@ -69,7 +87,7 @@ def record_episode(
     stop_when_strict: bool = False,
 ) -> RecordedSummary:
     """Run ``episode`` to its end, writing every sample; returns the finished file."""
-    with EpisodeWriter(path, header_for(episode, source)) as writer:
+    with EpisodeWriter(path, header_for(episode, source), scene=scene_of(episode)) as writer:
         reflexed = False
         for sample in episode.samples(stop_when_strict=stop_when_strict):
             writer.write(sample)

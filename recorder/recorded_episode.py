@@ -31,7 +31,7 @@ class RecordedEpisode:
     outcome: EpisodeOutcome | None
     """None for an incomplete episode."""
     time: np.ndarray
-    """s (N,)."""
+    """s (N,) of simulation time from the episode start (log time - ``header.start_time_ns``)."""
     q: np.ndarray
     """Measured joints (N, 9): 7 arm rad, 2 fingers m."""
     qd: np.ndarray

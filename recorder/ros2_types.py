@@ -33,6 +33,9 @@ class Ros2Type(StrEnum):
     JOINT_STATE = "sensor_msgs/msg/JointState"
     POSE_STAMPED = "geometry_msgs/msg/PoseStamped"
     WRENCH_STAMPED = "geometry_msgs/msg/WrenchStamped"
+    STRING = "std_msgs/msg/String"
+    TF_MESSAGE = "tf2_msgs/msg/TFMessage"
+    CAMERA_INFO = "sensor_msgs/msg/CameraInfo"
 
 
 MSGDEFS: dict[Ros2Type, str] = {
@@ -60,13 +63,39 @@ MSGDEFS: dict[Ros2Type, str] = {
         ("geometry_msgs/Wrench", "geometry_msgs/Vector3 force\ngeometry_msgs/Vector3 torque"),
         ("geometry_msgs/Vector3", _VECTOR3),
     ),
+    Ros2Type.STRING: "string data",
+    Ros2Type.TF_MESSAGE: _with_deps(
+        "geometry_msgs/TransformStamped[] transforms",
+        (
+            "geometry_msgs/TransformStamped",
+            "std_msgs/Header header\nstring child_frame_id\ngeometry_msgs/Transform transform",
+        ),
+        *_HEADER_DEPS,
+        (
+            "geometry_msgs/Transform",
+            "geometry_msgs/Vector3 translation\ngeometry_msgs/Quaternion rotation",
+        ),
+        ("geometry_msgs/Vector3", _VECTOR3),
+        ("geometry_msgs/Quaternion", _QUATERNION),
+    ),
+    Ros2Type.CAMERA_INFO: _with_deps(
+        "std_msgs/Header header\nuint32 height\nuint32 width\nstring distortion_model\n"
+        "float64[] d\nfloat64[9] k\nfloat64[9] r\nfloat64[12] p\nuint32 binning_x\n"
+        "uint32 binning_y\nsensor_msgs/RegionOfInterest roi",
+        *_HEADER_DEPS,
+        (
+            "sensor_msgs/RegionOfInterest",
+            "uint32 x_offset\nuint32 y_offset\nuint32 height\nuint32 width\nbool do_rectify",
+        ),
+    ),
 }
 
 JSON_SCHEMA_NAME = "vtb/TaskProgress"
 PROGRESS_JSON_SCHEMA = (
     '{"type": "object", "properties": {"phase": {"type": "string"}, '
     '"contact": {"type": "boolean"}, "loose": {"type": "boolean"}, '
-    '"strict": {"type": "boolean"}, "cue": {"type": "number"}}}'
+    '"strict": {"type": "boolean"}, "cue": {"type": "number"}, '
+    '"sim_time": {"type": "number", "description": "s of simulation from the episode start"}}}'
 )
 EVENT_SCHEMA_NAME = "vtb/Event"
 EVENT_JSON_SCHEMA = (
@@ -90,6 +119,11 @@ class Topic(StrEnum):
     CONTACT_WRENCH = "/sim/contact_wrench"
     PROGRESS = "/task/progress"
     EVENTS = "/follower/events"
+    ROBOT_DESCRIPTION = "/robot_description"
+    TF_STATIC = "/tf_static"
+    TF = "/tf"
+    LEFT_INFO = "/camera/left/camera_info"
+    WRIST_INFO = "/camera/wrist/camera_info"
 
 
 @dataclass(frozen=True)
@@ -101,6 +135,8 @@ class TopicSpec:
     """Every sample must carry it (the leader topics are absent when a policy drives)."""
     per_sample: bool = True
     """Written at every 30 Hz sample (events are written when they happen)."""
+    latched: bool = False
+    """Written once, when recording starts (the robot description, the static transforms)."""
 
 
 TOPICS: tuple[TopicSpec, ...] = (
@@ -118,10 +154,26 @@ TOPICS: tuple[TopicSpec, ...] = (
     TopicSpec(Topic.CONTACT_WRENCH, Ros2Type.WRENCH_STAMPED, True),
     TopicSpec(Topic.PROGRESS, JSON_SCHEMA_NAME, True),
     TopicSpec(Topic.EVENTS, EVENT_SCHEMA_NAME, False, per_sample=False),
+    TopicSpec(Topic.ROBOT_DESCRIPTION, Ros2Type.STRING, False, per_sample=False, latched=True),
+    TopicSpec(Topic.TF_STATIC, Ros2Type.TF_MESSAGE, False, per_sample=False, latched=True),
+    TopicSpec(Topic.TF, Ros2Type.TF_MESSAGE, False),
+    TopicSpec(Topic.LEFT_INFO, Ros2Type.CAMERA_INFO, False),
+    TopicSpec(Topic.WRIST_INFO, Ros2Type.CAMERA_INFO, False),
 )
+"""Topics not ``required`` are absent from some files: the leader's when a policy drives, the
+cameras' without rendering, and the robot description, transforms and camera infos in files
+recorded before they existed."""
 SPEC_BY_TOPIC: dict[str, TopicSpec] = {spec.topic.value: spec for spec in TOPICS}
 
 BASE_FRAME = "panda_link0"
 """frame_id of poses and wrenches: the robot base (the world origin here)."""
-TOOL_FRAME = "tool"
-"""frame_id of camera images and the tool point."""
+CAMERA_TOPICS: dict[str, tuple[Topic, Topic]] = {
+    "left": (Topic.LEFT_IMAGE, Topic.LEFT_INFO),
+    "wrist": (Topic.WRIST_IMAGE, Topic.WRIST_INFO),
+}
+"""Camera name -> (image topic, camera info topic)."""
+
+
+def optical_frame(camera: str) -> str:
+    """frame_id of a camera's images and camera info: x right, y down, z along the view."""
+    return f"{camera}_camera_optical_frame"

@@ -5,6 +5,8 @@ The file is written as ``NAME.mcap.partial`` and renamed to ``NAME.mcap`` only b
 that did not finish is never mistaken for a complete one. Every ``flush_period`` seconds of
 episode time the open chunk is closed and Python's buffer handed to the OS, so a process killed
 at any moment (even by SIGKILL) leaves everything up to about one second before the kill.
+Given the episode's :class:`~recorder.scene_frames.SceneFrames`, it also writes the robot
+description and static transforms once, and ``/tf`` and the camera infos at every sample.
 """
 
 from __future__ import annotations
@@ -18,9 +20,12 @@ from mcap.writer import CompressionType
 from mcap.writer import Writer as McapWriter
 from mcap_ros2._dynamic import serialize_dynamic
 
-from recorder.messages import sample_messages
+from recorder.cdr_templates import TfMessageEncoder, restamp
+from recorder.clock import log_time_ns
+from recorder.messages import sample_messages, stamp
 from recorder.metadata import FINAL_RECORD, START_RECORD, EpisodeHeader, EpisodeOutcome
 from recorder.ros2_types import (
+    CAMERA_TOPICS,
     EVENT_JSON_SCHEMA,
     EVENT_SCHEMA_NAME,
     JSON_SCHEMA_NAME,
@@ -30,11 +35,16 @@ from recorder.ros2_types import (
     Ros2Type,
     Topic,
 )
+from recorder.scene_frames import SceneFrames, Transform
 from teleop.errors import OutputExistsError
 from teleop.sample import Sample
 
 PARTIAL_SUFFIX = ".partial"
 LIBRARY = "vt-bridge-studio recorder"
+SCENE_TOPICS = frozenset(
+    {Topic.ROBOT_DESCRIPTION, Topic.TF_STATIC, Topic.TF, Topic.LEFT_INFO, Topic.WRIST_INFO}
+)
+"""Written only when the writer is given the scene's frames."""
 
 
 def partial_path(path: Path) -> Path:
@@ -53,6 +63,7 @@ class EpisodeWriter:
         path: str | Path,
         header: EpisodeHeader,
         *,
+        scene: SceneFrames | None = None,
         flush_period: float = 1.0,
         jpeg_quality: int = 90,
     ) -> None:
@@ -75,6 +86,8 @@ class EpisodeWriter:
         self._encoders: dict[Topic, Any] = {}
         schema_ids: dict[str, int] = {}
         for spec in TOPICS:
+            if scene is None and spec.topic in SCENE_TOPICS:
+                continue
             if spec.schema not in schema_ids:
                 schema_ids[spec.schema] = self._register_schema(spec.schema)
             ros = spec.schema in set(Ros2Type)
@@ -86,7 +99,37 @@ class EpisodeWriter:
             if ros:
                 self._encoders[spec.topic] = self._encoder(spec.schema)
         self._mcap.add_metadata(START_RECORD, header.to_record())
+        self._scene = scene
+        if scene is not None:
+            self._start_scene(scene)
         self._mcap.flush()
+
+    def _start_scene(self, scene: SceneFrames) -> None:
+        """The latched topics at the start, and the per-sample encoders."""
+        start = self.header.start_time_ns
+        self._add(Topic.ROBOT_DESCRIPTION, {"data": scene.description}, start)
+        self._add(Topic.TF_STATIC, self._tf_message(scene.static, start), start)
+        self._tf = TfMessageEncoder(scene.dynamic_frames)
+        info = self._encoder(Ros2Type.CAMERA_INFO)
+        self._info_templates = {
+            name: info(camera.camera_info(stamp(0))) for name, camera in scene.cameras.items()
+        }
+
+    @staticmethod
+    def _tf_message(transforms: tuple[Transform, ...], log_time: int) -> dict:
+        def one(t: Transform) -> dict:
+            x, y, z = t.translation
+            qx, qy, qz, qw = t.rotation
+            return {
+                "header": {"stamp": stamp(log_time), "frame_id": t.parent},
+                "child_frame_id": t.child,
+                "transform": {
+                    "translation": {"x": x, "y": y, "z": z},
+                    "rotation": {"x": qx, "y": qy, "z": qz, "w": qw},
+                },
+            }
+
+        return {"transforms": [one(t) for t in transforms]}
 
     def _register_schema(self, name: str) -> int:
         if name == JSON_SCHEMA_NAME:
@@ -117,20 +160,26 @@ class EpisodeWriter:
             self.abort()
 
     def _add(self, topic: Topic, payload: Any, log_time: int) -> None:
-        encoder = self._encoders.get(topic)
-        data = encoder(payload) if encoder is not None else payload
+        """``payload``: bytes as they are (JSON, or CDR already), or a dict to serialise."""
+        data = payload if isinstance(payload, bytes) else self._encoders[topic](payload)
         self.bytes_written += len(data)
         self._mcap.add_message(
             self._channels[topic], log_time=log_time, publish_time=log_time, data=data, sequence=0
         )
 
     def write(self, sample: Sample) -> None:
-        """Write every channel of one sample at one log time (ns of episode time)."""
+        """Write every channel of one sample at one log time (start + simulation time, ns)."""
         if self._file is None:
             raise RuntimeError(f"{self.path}: writer is closed")
-        log_time = int(round(sample.time * 1e9))
-        for topic, payload in sample_messages(sample, self.jpeg_quality):
+        log_time = log_time_ns(self.header.start_time_ns, sample.time)
+        for topic, payload in sample_messages(sample, log_time, self.jpeg_quality):
             self._add(topic, payload, log_time)
+        if self._scene is not None:
+            moving = [t.values() for t in self._scene.dynamic(sample.q)]
+            self._add(Topic.TF, self._tf.encode(log_time, moving), log_time)
+            for name in sample.images or {}:
+                info_topic = CAMERA_TOPICS[name][1]
+                self._add(info_topic, restamp(self._info_templates[name], log_time), log_time)
         if sample.time >= self._next_flush:
             self._mcap.flush()
             self._next_flush += self.flush_period
@@ -138,7 +187,7 @@ class EpisodeWriter:
     def event(self, time: float, kind: str, reason: str) -> None:
         """Record a discrete event (the safety reflex) and flush it at once."""
         payload = json.dumps({"kind": kind, "time": time, "reason": reason}).encode()
-        self._add(Topic.EVENTS, payload, int(round(time * 1e9)))
+        self._add(Topic.EVENTS, payload, log_time_ns(self.header.start_time_ns, time))
         self._mcap.flush()
 
     def finish(self, outcome: EpisodeOutcome) -> Path:

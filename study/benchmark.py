@@ -1,19 +1,23 @@
 """The paper's study in simulation, end to end, at a scale set by flags.
 
 1. record demos per task and export them; 2. train the embedded backbone per task;
-3. build residuals (desired and executed targets); 4. train the two adapters and the
-VLA-Touch-style refiner; 5. evaluate the backbone alone, VT-Bridge, the executed-target
-ablation and the refiner on unseen seeds; 6. write the tables. Every stage writes into one
-folder and is skipped when its output exists, so an interrupted study resumes.
+3. build residuals (desired and executed targets); 4. train the two adapters, the
+VLA-Touch-style refiner, the PRIVILEGED residual adapter (given each episode's hidden
+parameters) and the force backbone (wrench and external torques in its state); 5. evaluate the
+backbone alone, VT-Bridge, the executed-target ablation, the refiner and the three methods
+of the bounds (privileged-residual, expert-at-contact, force-backbone) on unseen seeds;
+6. write the tables. Every stage writes into one folder and is skipped when its output exists
+(adapters resume from their latest checkpoint), so an interrupted study resumes. Only the
+stages the chosen ``methods`` need are run.
 """
 
 from __future__ import annotations
 
 import json
-import shutil
 from dataclasses import dataclass
 from pathlib import Path
 
+from adapter.atomic_file import write_json_atomic, write_text_atomic
 from adapter.checkpoint import checkpoint_step
 from adapter.train import TrainConfig, train_adapter
 from dataset.action_space import Target
@@ -23,15 +27,27 @@ from dataset.residual_config import ResidualConfig
 from dataset.residuals import build_residuals
 from recorder.record import record_many, targets
 from recorder.writer import PARTIAL_SUFFIX
-from study.evaluate import EvalResult, evaluate
+from study.evaluate import EvalResult, TrialOutcome, evaluate
 from study.report import render_report
-from study.train_backbone import BackboneTrainConfig, train_backbone
+from study.train_backbone import BackboneTrainConfig, read_summary, train_backbone
+from study.train_privileged import train_privileged_adapter
 from study.train_refiner import RefinerTrainConfig, train_refiner
 from teleop.config import TeleopConfig
+from teleop.errors import ConfigError, require_positive
 
 DEMO_SEED = 1000
 EVAL_SEED = 100000
 """Evaluation seeds start far from the demonstration seeds: unseen variations."""
+METHODS = (
+    "backbone",
+    "vt-bridge",
+    "vt-bridge-executed",
+    "vla-touch-refiner",
+    "privileged-residual",
+    "expert-at-contact",
+    "force-backbone",
+)
+"""Evaluated per task in this order; the last three are the bounds and the tactile baseline."""
 
 
 @dataclass(frozen=True)
@@ -49,6 +65,25 @@ class StudyConfig:
     refiner_steps: int = 3000
     workers: int = 2
     trial_limit: float = 90.0
+    methods: tuple[str, ...] = METHODS
+    """Which of ``METHODS`` to train and evaluate."""
+
+    def __post_init__(self) -> None:
+        unknown = [m for m in self.methods if m not in METHODS]
+        if unknown or not self.methods:
+            raise ConfigError(f"unknown methods {unknown}; known: {', '.join(METHODS)}")
+        if not self.tasks:
+            raise ConfigError("--tasks: give at least one task")
+        for flag, value in (
+            ("--demos", self.demos),
+            ("--trials", self.trials),
+            ("--backbone-steps", self.backbone_steps),
+            ("--adapter-steps", self.adapter_steps),
+            ("--refiner-steps", self.refiner_steps),
+            ("--workers", self.workers),
+            ("--trial-limit", self.trial_limit),
+        ):
+            require_positive(flag, value)
 
 
 def run_study(out: Path, cfg: StudyConfig, log=print) -> Path:
@@ -79,7 +114,7 @@ def run_study(out: Path, cfg: StudyConfig, log=print) -> Path:
             log(f"[{task}] exporting")
             export([demos], lerobot, repo_id=f"local/{task}", log=log, progress=False)
         backbone_dir = base / "backbone"
-        if not backbone_dir.exists():
+        if _backbone_steps(backbone_dir) < cfg.backbone_steps:
             log(f"[{task}] training the backbone ({cfg.backbone_steps} steps)")
             train_backbone(
                 lerobot,
@@ -87,11 +122,21 @@ def run_study(out: Path, cfg: StudyConfig, log=print) -> Path:
                 BackboneTrainConfig(steps=cfg.backbone_steps),
                 repo_id=f"local/{task}",
                 progress=False,
+                resume=backbone_dir.exists(),
+                log=log,
             )
         backbone = make_backbone(f"lerobot:{backbone_dir}")
+        chosen = set(cfg.methods)
+        adapter_of = {Target.DESIRED: "vt-bridge", Target.EXECUTED: "vt-bridge-executed"}
+        residual_users = {
+            Target.DESIRED: {"vt-bridge", "vla-touch-refiner", "privileged-residual"},
+            Target.EXECUTED: {"vt-bridge-executed"},
+        }
         runs = {}
         for target in (Target.DESIRED, Target.EXECUTED):
             res = base / f"residuals_{target.value}"
+            if not residual_users[target] & chosen:
+                continue
             if not res.exists():
                 log(f"[{task}] residuals ({target.value})")
                 build_residuals(
@@ -104,7 +149,7 @@ def run_study(out: Path, cfg: StudyConfig, log=print) -> Path:
                     log=log,
                 )
             run = base / f"adapter_{target.value}"
-            if checkpoint_step(run) < cfg.adapter_steps:
+            if adapter_of[target] in chosen and checkpoint_step(run) < cfg.adapter_steps:
                 log(f"[{task}] training the adapter ({target.value}, {cfg.adapter_steps} steps)")
                 train_adapter(
                     res,
@@ -112,25 +157,52 @@ def run_study(out: Path, cfg: StudyConfig, log=print) -> Path:
                     TrainConfig(steps=cfg.adapter_steps),
                     resume=(run / "config.json").exists(),
                     progress=False,
+                    log=log,
                 )
             runs[target] = run
         refiner = base / "refiner"
-        if checkpoint_step(refiner) < cfg.refiner_steps:
+        if "vla-touch-refiner" in chosen and checkpoint_step(refiner) < cfg.refiner_steps:
             log(f"[{task}] training the refiner ({cfg.refiner_steps} steps)")
-            shutil.rmtree(refiner, ignore_errors=True)  # it does not resume: start again
             train_refiner(
                 base / "residuals_desired",
                 refiner,
                 RefinerTrainConfig(steps=cfg.refiner_steps),
+                resume=(refiner / "config.json").exists(),
+                progress=False,
+                log=log,
+            )
+        privileged = base / "adapter_privileged"
+        if "privileged-residual" in chosen and checkpoint_step(privileged) < cfg.adapter_steps:
+            log(f"[{task}] training the PRIVILEGED adapter ({cfg.adapter_steps} steps)")
+            train_privileged_adapter(
+                base / "residuals_desired",
+                privileged,
+                TrainConfig(steps=cfg.adapter_steps),
+                resume=(privileged / "config.json").exists(),
                 progress=False,
             )
-        methods = (
-            ("backbone", None, None),
-            ("vt-bridge", runs[Target.DESIRED], None),
-            ("vt-bridge-executed", runs[Target.EXECUTED], None),
-            ("vla-touch-refiner", None, refiner),
-        )
-        for method, run, refiner_run in methods:
+        force_dir = base / "backbone_force"
+        if "force-backbone" in chosen and _backbone_steps(force_dir) < cfg.backbone_steps:
+            log(f"[{task}] training the force backbone ({cfg.backbone_steps} steps)")
+            train_backbone(
+                lerobot,
+                force_dir,
+                BackboneTrainConfig(steps=cfg.backbone_steps, with_force=True),
+                repo_id=f"local/{task}",
+                progress=False,
+                resume=force_dir.exists(),
+                log=log,
+            )
+        plans = {
+            "backbone": {},
+            "vt-bridge": {"adapter_run": runs.get(Target.DESIRED)},
+            "vt-bridge-executed": {"adapter_run": runs.get(Target.EXECUTED)},
+            "vla-touch-refiner": {"refiner_run": refiner},
+            "privileged-residual": {"privileged_run": privileged},
+            "expert-at-contact": {"expert_at_contact": True},
+            "force-backbone": {},
+        }
+        for method in (m for m in METHODS if m in chosen):
             path = base / f"eval_{method}.json"
             if path.exists():
                 results.append(_load(path, task, method))
@@ -141,29 +213,41 @@ def run_study(out: Path, cfg: StudyConfig, log=print) -> Path:
             log(f"[{task}] evaluating {method} ({cfg.trials} trials)")
             result = evaluate(
                 task,
-                backbone,
-                run,
-                cfg.trials,
-                EVAL_SEED,
-                base / "trials",
+                make_backbone(f"lerobot:{force_dir}") if method == "force-backbone" else backbone,
+                trials=cfg.trials,
+                seed=EVAL_SEED,
+                out=base / "trials",
                 method=method,
                 max_duration=cfg.trial_limit,
-                refiner_run=refiner_run,
                 workers=cfg.workers,
                 resume=True,
+                **{"adapter_run": None, **plans[method]},
             )
-            path.write_text(json.dumps([result.to_dict()], indent=1))
+            write_json_atomic(path, [result.to_dict()])
             results.append(result)
             log(
                 f"[{task}] {method}: strict {result.n_strict}/{result.trials}, "
                 f"loose {result.n_loose}/{result.trials}"
             )
     tables = out / "tables.md"
-    tables.write_text(render_report([r.to_dict() for r in results]))
+    write_text_atomic(tables, render_report([r.to_dict() for r in results]))
     return tables
+
+
+def _backbone_steps(folder: Path) -> float:
+    """Steps a backbone checkpoint was trained (0 when missing; inf when it keeps no count, as
+    a checkpoint trained before the count existed, taken as finished)."""
+    if not folder.exists():
+        return 0
+    summary = read_summary(folder)
+    if summary is None or "finished" not in summary:
+        return float("inf")
+    return int(summary["steps"])
 
 
 def _load(path: Path, task: str, method: str) -> EvalResult:
     data = json.loads(path.read_text())[0]
     result = EvalResult(task, method, data["trials"], data["n_strict"], data["n_loose"])
+    # The per-trial outcomes too: the report pairs methods seed by seed.
+    result.outcomes = [TrialOutcome(**o) for o in data.get("outcomes", [])]
     return result

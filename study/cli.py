@@ -1,5 +1,5 @@
 """Command-line subcommands of the study: ``vtb train-backbone``, ``eval``, ``train-refiner``,
-``benchmark`` and ``report``."""
+``benchmark``, ``report`` and ``diagnose``."""
 
 from __future__ import annotations
 
@@ -7,22 +7,45 @@ import argparse
 import json
 from pathlib import Path
 
+from adapter.cli import check_run_output
+from adapter.train import TrainConfig
 from dataset.backbones.registry import make_backbone
-from study.benchmark import StudyConfig, run_study
-from study.evaluate import TRIAL_LIMIT, evaluate, write_results
+from study.benchmark import METHODS, StudyConfig, run_study
+from study.diagnose import run_diagnose
+from study.eval_result import partial_results_path, write_partial_results, write_results
+from study.evaluate import TRIAL_LIMIT, evaluate
 from study.report import write_report
 from study.train_backbone import BackboneTrainConfig, train_backbone
-from teleop.errors import ConfigError, OutputExistsError
+from teleop.errors import (
+    ConfigError,
+    Interrupted,
+    OutputExistsError,
+    require_output,
+    require_positive,
+    require_seed,
+)
 from teleop.tasks.registry import TASKS
 
 
+def _output_folder(flag: str, path: str) -> Path:
+    """A folder that may exist (then it must be one) in an existing folder."""
+    out = require_output(flag, path, may_exist=True)
+    if out.exists() and not out.is_dir():
+        raise ConfigError(f"{flag} {out}: a file, not a folder")
+    return out
+
+
 def _cmd_train_backbone(args: argparse.Namespace) -> int:
+    require_output("--out", args.out, may_exist=args.resume)
     summary = train_backbone(
         args.root,
         args.out,
-        BackboneTrainConfig(steps=args.steps, batch_size=args.batch_size, seed=args.seed),
+        BackboneTrainConfig(
+            steps=args.steps, batch_size=args.batch_size, seed=args.seed, with_force=args.with_force
+        ),
         repo_id=args.repo_id,
         progress=not args.quiet,
+        resume=args.resume,
     )
     print(f"{args.out}: {json.dumps(summary)}; use it as --backbone lerobot:{args.out}")
     return 0
@@ -30,14 +53,28 @@ def _cmd_train_backbone(args: argparse.Namespace) -> int:
 
 def _cmd_eval(args: argparse.Namespace) -> int:
     TASKS.create(args.task)
-    if args.trials < 1:
-        raise ConfigError(f"--trials must be at least 1, got {args.trials}")
-    if args.adapter and args.refiner:
-        raise ConfigError("give --adapter (VT-Bridge) or --refiner (the baseline), not both")
-    json_path = Path(args.json)
-    if json_path.exists():
-        raise OutputExistsError(json_path)
+    require_positive("--trials", args.trials)
+    require_seed("--seed", args.seed)
+    require_positive("--workers", args.workers)
+    require_positive("--limit", args.limit)
+    if args.latency < 0:
+        raise ConfigError(f"--latency must be 0 or more, got {args.latency}")
+    chosen = [args.adapter, args.refiner, args.privileged_adapter, args.expert_at_contact or None]
+    if sum(x is not None for x in chosen) > 1:
+        raise ConfigError(
+            "give at most one of --adapter, --refiner, --privileged-adapter, --expert-at-contact"
+        )
+    json_path = require_output("--json", args.json)
+    partial = partial_results_path(json_path)
+    if partial.exists() and not args.resume:
+        raise OutputExistsError(partial)
+    out = _output_folder("--out", args.out)
     backbone = make_backbone(args.backbone)
+    done = [0]
+
+    def keep(result) -> None:
+        done[0] = result.trials
+        write_partial_results(result, json_path, args.trials)
 
     def show(outcome, policy) -> None:
         print(
@@ -46,21 +83,34 @@ def _cmd_eval(args: argparse.Namespace) -> int:
             flush=True,
         )
 
-    result = evaluate(
-        args.task,
-        backbone,
-        args.adapter,
-        args.trials,
-        args.seed,
-        Path(args.out),
-        method=args.method,
-        latency_ticks=args.latency,
-        on_trial=show,
-        refiner_run=args.refiner,
-        workers=args.workers,
-        max_duration=args.limit,
-    )
+    try:
+        result = evaluate(
+            args.task,
+            backbone,
+            args.adapter,
+            args.trials,
+            args.seed,
+            out,
+            method=args.method,
+            latency_ticks=args.latency,
+            on_trial=show,
+            refiner_run=args.refiner,
+            privileged_run=args.privileged_adapter,
+            expert_at_contact=args.expert_at_contact,
+            workers=args.workers,
+            max_duration=args.limit,
+            resume=args.resume,
+            allow_unfinished=args.allow_unfinished,
+            on_progress=keep,
+            discard_interrupted=args.resume,
+        )
+    except KeyboardInterrupt as exc:
+        kept = "no trial finished"
+        if done[0]:
+            kept = f"{done[0]} of {args.trials} trials kept in {partial}"
+        raise Interrupted.of(exc, f"{kept}; continue with --resume") from None
     write_results([result], json_path)
+    partial.unlink(missing_ok=True)
     rho = "-" if result.rho_sl is None else f"{100 * result.rho_sl:.0f}%"
     print(
         f"{result.method} on {args.task}: SR_strict {100 * result.sr_strict:.0f}%, "
@@ -71,17 +121,43 @@ def _cmd_eval(args: argparse.Namespace) -> int:
 
 
 def _cmd_report(args: argparse.Namespace) -> int:
+    require_output("--out", args.out)
     print(f"wrote {write_report(args.files, args.out)}")
+    return 0
+
+
+def _cmd_diagnose(args: argparse.Namespace) -> int:
+    print(run_diagnose(args.trials, args.out), end="")
+    if args.out:
+        print(f"wrote {args.out}")
+    return 0
+
+
+def _cmd_train_privileged(args: argparse.Namespace) -> int:
+    from study.train_privileged import LABEL, train_privileged_adapter
+
+    check_run_output(args.out, args.resume)
+    metrics = train_privileged_adapter(
+        args.residuals,
+        args.out,
+        TrainConfig(steps=args.steps, seed=args.seed),
+        hidden=args.hidden,
+        resume=args.resume,
+        progress=not args.quiet,
+    )
+    print(f"{args.out} ({LABEL}): {json.dumps(metrics)}")
     return 0
 
 
 def _cmd_train_refiner(args: argparse.Namespace) -> int:
     from study.train_refiner import RefinerTrainConfig, train_refiner
 
+    check_run_output(args.out, args.resume)
     metrics = train_refiner(
         args.residuals,
         args.out,
         RefinerTrainConfig(steps=args.steps, seed=args.seed),
+        resume=args.resume,
         progress=not args.quiet,
     )
     print(f"{args.out}: {json.dumps(metrics)}")
@@ -91,6 +167,7 @@ def _cmd_train_refiner(args: argparse.Namespace) -> int:
 def _cmd_benchmark(args: argparse.Namespace) -> int:
     for task in args.tasks:
         TASKS.create(task)
+    _output_folder("--out", args.out)
     cfg = StudyConfig(
         tasks=tuple(args.tasks),
         demos=args.demos,
@@ -100,6 +177,7 @@ def _cmd_benchmark(args: argparse.Namespace) -> int:
         refiner_steps=args.refiner_steps,
         workers=args.workers,
         trial_limit=args.trial_limit,
+        methods=tuple(args.methods),
     )
     tables = run_study(Path(args.out), cfg)
     print(tables.read_text())
@@ -115,11 +193,20 @@ def register(sub: argparse._SubParsersAction) -> None:
         "no pretrained weights. The result is a lerobot checkpoint for --backbone lerobot:CKPT.",
     )
     p.add_argument("root", help="LeRobot dataset made by vtb export")
-    p.add_argument("--out", required=True, help="checkpoint folder; must not exist")
+    p.add_argument("--out", required=True, help="checkpoint folder; must not exist unless --resume")
     p.add_argument("--steps", type=int, default=BackboneTrainConfig().steps)
     p.add_argument("--batch-size", type=int, default=BackboneTrainConfig().batch_size)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--repo-id", default="local/vtb")
+    p.add_argument(
+        "--with-force",
+        action="store_true",
+        help="the force-backbone baseline: the estimated wrench and external joint torques "
+        "join the joint state in observation.state (21 dims)",
+    )
+    p.add_argument(
+        "--resume", action="store_true", help="continue an interrupted checkpoint in --out"
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_cmd_train_backbone)
     p = sub.add_parser(
@@ -133,23 +220,68 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--backbone", required=True, help="lerobot:PATH or hold[:H]")
     p.add_argument("--adapter", help="adapter run folder (VT-Bridge); omit for the backbone alone")
     p.add_argument("--refiner", help="chunk-refiner run folder (the VLA-Touch-style baseline)")
+    p.add_argument(
+        "--privileged-adapter",
+        metavar="RUN",
+        help="PRIVILEGED bound: a run of vtb train-privileged-adapter, given each trial's "
+        "hidden parameters (method privileged-residual)",
+    )
+    p.add_argument(
+        "--expert-at-contact",
+        action="store_true",
+        help="bound: the backbone until first contact, then the scripted operator through a "
+        "leader (method expert-at-contact)",
+    )
     p.add_argument("--trials", type=int, default=20)
     p.add_argument("--seed", type=int, default=100000)
     p.add_argument("--out", required=True, help="folder for the trial recordings")
     p.add_argument("--json", required=True, help="results file; must not exist")
-    p.add_argument("--method", default="", help="name in the tables (default vt-bridge/backbone)")
+    p.add_argument(
+        "--method",
+        default="",
+        help="name in the tables (default: backbone, or force-backbone for a backbone trained "
+        "--with-force, vt-bridge, refiner, privileged-residual or expert-at-contact)",
+    )
     p.add_argument("--latency", type=int, default=0, help="backbone latency in 30 Hz ticks")
     p.add_argument("--workers", type=int, default=1, help="trials run in this many processes")
     p.add_argument("--limit", type=float, default=TRIAL_LIMIT, help="s per trial (the paper: 90)")
+    p.add_argument(
+        "--resume",
+        action="store_true",
+        help="continue an interrupted eval: trials already recorded in --out are read back, an "
+        "interrupted trial is run again",
+    )
+    p.add_argument(
+        "--allow-unfinished",
+        action="store_true",
+        help="evaluate a backbone or run trained fewer steps than asked (refused otherwise)",
+    )
     p.set_defaults(func=_cmd_eval)
+    p = sub.add_parser(
+        "train-privileged-adapter",
+        help="PRIVILEGED bound: train the residual adapter with each episode's hidden contact "
+        "parameters as an extra input (never deployable)",
+        description="PRIVILEGED: it reads hidden simulation parameters, so it is a bound, never "
+        "a deployable policy. The same adapter and training loop as train-adapter; the hidden "
+        "parameters come from RES/hidden.json, built from the source recordings when missing.",
+    )
+    p.add_argument("residuals", help="residual dataset made by vtb residuals")
+    p.add_argument("--out", required=True, help="run folder (must not exist unless --resume)")
+    p.add_argument("--steps", type=int, default=TrainConfig().steps)
+    p.add_argument("--hidden", help="hidden-parameter table (default RES/hidden.json)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--resume", action="store_true", help="continue the run in --out")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=_cmd_train_privileged)
     p = sub.add_parser(
         "train-refiner",
         help="train the VLA-Touch-style chunk refiner (a baseline) on a residual dataset",
     )
     p.add_argument("residuals", help="residual dataset made by vtb residuals")
-    p.add_argument("--out", required=True, help="run folder; must not exist")
+    p.add_argument("--out", required=True, help="run folder (must not exist unless --resume)")
     p.add_argument("--steps", type=int, default=3000)
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--resume", action="store_true", help="continue the run in --out")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_cmd_train_refiner)
     defaults = StudyConfig()
@@ -168,8 +300,29 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--refiner-steps", type=int, default=defaults.refiner_steps)
     p.add_argument("--workers", type=int, default=defaults.workers)
     p.add_argument("--trial-limit", type=float, default=defaults.trial_limit, help="s per trial")
+    p.add_argument(
+        "--methods",
+        nargs="+",
+        default=list(defaults.methods),
+        choices=METHODS,
+        metavar="METHOD",
+        help=f"methods to train and evaluate, of: {', '.join(METHODS)} (default all; "
+        "privileged-residual and expert-at-contact are bounds, privileged-residual reads "
+        "hidden parameters)",
+    )
     p.set_defaults(func=_cmd_benchmark)
     p = sub.add_parser("report", help="render the paper's two tables from eval JSON files")
     p.add_argument("files", nargs="+", help="JSON files written by vtb eval")
     p.add_argument("--out", required=True, help="Markdown file; must not exist")
     p.set_defaults(func=_cmd_report)
+    p = sub.add_parser(
+        "diagnose",
+        help="why each recorded trial failed: missed, under-force, over-force, timeout",
+        description="Classifies each trial recording (success, missed, under-force, over-force, "
+        "timeout, other) and prints a Markdown table of causes per method and task and one row "
+        "per trial. Analysis only: it reads the hidden parameters and the true contact force "
+        "from the recordings, which no policy sees.",
+    )
+    p.add_argument("trials", nargs="+", help="trial MCAP files or folders of them")
+    p.add_argument("--out", help="also write the Markdown here; must not exist")
+    p.set_defaults(func=_cmd_diagnose)

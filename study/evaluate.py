@@ -2,14 +2,17 @@
 
 No leader: the same impedance controller and task variation, seeds unseen in training, a 90 s
 limit per trial (as in the paper), a trial ends early when the strict criterion holds.
+Besides the backbone alone, VT-Bridge and the refiner, two bounds run here: the PRIVILEGED
+residual (given the trial's hidden parameters, the only policy that is) and the scripted
+operator taking over at first contact (a leader inside the bound, not recorded).
 """
 
 from __future__ import annotations
 
-import json
 import multiprocessing as mp
+import signal
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import torch
@@ -17,68 +20,42 @@ import torch
 from adapter.checkpoint import load_adapter, load_run_config
 from adapter.model import ResidualAdapter
 from adapter.policy import SlowFastPolicy
+from adapter.run_status import refuse_unfinished
 from dataset.action_space import Space
 from dataset.backbone import Backbone
 from dataset.backbones.registry import make_backbone
+from dataset.force_state import reads_force
 from recorder.reader import read_episode
 from recorder.record import episode_id, record_episode
 from recorder.writer import partial_path
+from study.eval_result import (
+    EvalResult,
+    TrialOutcome,
+    result_of,
+    write_results,  # noqa: F401  (its home before eval_result.py)
+)
+from study.expert_at_contact import ExpertAtContact
+from study.privileged_adapter import PrivilegedResidualAdapter, load_privileged_adapter
+from study.privileged_policy import PrivilegedPolicy
 from study.refiner import ChunkRefiner
 from study.refiner_policy import RefinerPolicy
+from study.train_backbone import refuse_unfinished_backbone
 from study.train_refiner import load_refiner
+from teleop.command_source import CommandSource
 from teleop.config import TeleopConfig
-from teleop.errors import ConfigError, InputFileError, OutputExistsError
-from teleop.session import Episode
+from teleop.errors import (
+    ConfigError,
+    InputFileError,
+    OutputExistsError,
+    require_positive,
+    require_seed,
+)
+from teleop.session import Episode, episode_rngs
 from teleop.tasks.base import Task
 from teleop.tasks.registry import TASKS
 
 TRIAL_LIMIT = 90.0
 """s, the paper's time limit per trial."""
-
-
-@dataclass(frozen=True)
-class TrialOutcome:
-    seed: int
-    strict: bool
-    loose: bool
-    duration: float
-    file: str
-
-
-@dataclass
-class EvalResult:
-    task: str
-    method: str
-    trials: int = 0
-    n_strict: int = 0
-    n_loose: int = 0
-    outcomes: list[TrialOutcome] = field(default_factory=list)
-
-    @property
-    def sr_strict(self) -> float:
-        return self.n_strict / self.trials if self.trials else 0.0
-
-    @property
-    def sr_loose(self) -> float:
-        return self.n_loose / self.trials if self.trials else 0.0
-
-    @property
-    def rho_sl(self) -> float | None:
-        """N_strict / N_loose, None when nothing reached the loose criterion."""
-        return self.n_strict / self.n_loose if self.n_loose else None
-
-    def to_dict(self) -> dict:
-        return {
-            "task": self.task,
-            "method": self.method,
-            "trials": self.trials,
-            "n_strict": self.n_strict,
-            "n_loose": self.n_loose,
-            "sr_strict": self.sr_strict,
-            "sr_loose": self.sr_loose,
-            "rho_sl": self.rho_sl,
-            "outcomes": [asdict(o) for o in self.outcomes],
-        }
 
 
 @dataclass(frozen=True)
@@ -93,6 +70,10 @@ class _Method:
     method: str
     latency_ticks: int
     max_duration: float
+    privileged_run: str | None = None
+    """A PRIVILEGED residual run: the policy is given the trial's hidden parameters."""
+    expert_at_contact: bool = False
+    """The scripted operator takes over from the backbone at first contact (a bound)."""
 
 
 @dataclass
@@ -102,25 +83,33 @@ class _Loaded:
     adapter: ResidualAdapter | None
     refiner: ChunkRefiner | None
     space: Space
+    privileged: PrivilegedResidualAdapter | None = None
 
     @staticmethod
     def of(m: _Method, backbone: Backbone | None = None) -> _Loaded:
         space = Space.JOINT
-        if m.adapter_run is not None:
-            space = Space(load_run_config(Path(m.adapter_run))["manifest"]["space"])
+        run = m.adapter_run or m.privileged_run
+        if run is not None:
+            try:
+                space = Space(load_run_config(Path(run))["manifest"]["space"])
+            except (KeyError, TypeError, ValueError) as exc:
+                problem = f"no residual space ({exc})"
+                raise InputFileError(Path(run) / "config.json", problem) from None
         return _Loaded(
             TASKS.create(m.task),
             backbone or make_backbone(m.backbone),
             load_adapter(m.adapter_run) if m.adapter_run is not None else None,
             load_refiner(m.refiner_run) if m.refiner_run is not None else None,
             space,
+            load_privileged_adapter(m.privileged_run) if m.privileged_run is not None else None,
         )
 
 
 def _trial(
     m: _Method, loaded: _Loaded, seed: int, path: Path
-) -> tuple[TrialOutcome, SlowFastPolicy]:
+) -> tuple[TrialOutcome, CommandSource]:
     holder: dict = {}
+    config = TeleopConfig(max_duration=m.max_duration)
 
     def factory(task_, visible, seed_):
         kwargs = dict(
@@ -134,12 +123,25 @@ def _trial(
         )
         if loaded.refiner is not None:
             holder["policy"] = RefinerPolicy(loaded.backbone, loaded.refiner, **kwargs)
+        elif loaded.privileged is not None:
+            holder["policy"] = PrivilegedPolicy(loaded.backbone, loaded.privileged, **kwargs)
         else:
             holder["policy"] = SlowFastPolicy(loaded.backbone, loaded.adapter, **kwargs)
+        if m.expert_at_contact:
+            operator_rng = episode_rngs(seed_)[1]  # the operator's stream of this seed
+            holder["policy"] = ExpertAtContact(
+                holder["policy"],
+                task_.plan(visible),
+                operator_rng,
+                tool=task_.tool,
+                config=config,
+                name=m.method,
+            )
         return holder["policy"]
 
-    config = TeleopConfig(max_duration=m.max_duration)
     with Episode(loaded.task, seed, config, source_factory=factory) as episode:
+        if loaded.privileged is not None:  # the PRIVILEGED bound alone reads the hidden draw
+            holder["policy"].bind_hidden(dict(episode.variation.hidden))
         holder["policy"].cameras = (
             (lambda ep=episode: ep.cameras.render(ep.follower.data)) if episode.cameras else None
         )
@@ -163,6 +165,7 @@ _worker: tuple[_Method, _Loaded] | None = None
 
 def _init_worker(m: _Method) -> None:
     global _worker
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent handles Ctrl-C and stops the pool
     torch.set_num_threads(1)  # one process per core
     _worker = m, _Loaded.of(m)
 
@@ -183,23 +186,46 @@ def evaluate(
     method: str = "",
     latency_ticks: int = 0,
     max_duration: float = TRIAL_LIMIT,
-    on_trial: Callable[[TrialOutcome, SlowFastPolicy | None], None] | None = None,
+    on_trial: Callable[[TrialOutcome, CommandSource | None], None] | None = None,
     refiner_run: str | Path | None = None,
+    privileged_run: str | Path | None = None,
+    expert_at_contact: bool = False,
     workers: int = 1,
     resume: bool = False,
+    allow_unfinished: bool = False,
+    on_progress: Callable[[EvalResult], None] | None = None,
+    discard_interrupted: bool = False,
+    log: Callable[[str], None] = print,
 ) -> EvalResult:
     """Run ``trials`` trials (seeds seed..seed+trials-1), recording each into ``out``.
 
     With ``workers`` > 1 the trials run in that many processes, each loading the backbone by
     its id; ``on_trial`` then gets no policy (None). Outcomes are in seed order either way.
     ``resume`` reads the outcome of trials already recorded in ``out`` instead of refusing
-    them (an interrupted trial's ``.partial`` file is still refused).
+    them (an interrupted trial's ``.partial`` file is still refused). ``privileged_run`` (a
+    PRIVILEGED residual run) and ``expert_at_contact`` run the two bounds. A run or backbone
+    trained fewer steps than asked is refused unless ``allow_unfinished``. ``on_progress`` gets
+    the result so far (seed order) after every trial, so a caller can keep it. With
+    ``resume`` and ``discard_interrupted``, an interrupted trial's ``.partial`` recording is
+    removed (and ``log``ged) and the trial run again.
     """
-    if workers < 1:
-        raise ConfigError(f"--workers must be at least 1, got {workers}")
-    if adapter_run is not None and refiner_run is not None:
-        raise ConfigError("give either an adapter (VT-Bridge) or a refiner, not both")
-    default = "vt-bridge" if adapter_run else "refiner" if refiner_run else "backbone"
+    require_positive("--trials", trials)
+    require_seed("--seed", seed)
+    require_positive("--workers", workers)
+    require_positive("--limit", max_duration)
+    if latency_ticks < 0:
+        raise ConfigError(f"--latency must be 0 or more, got {latency_ticks}")
+    given = {
+        "vt-bridge": adapter_run,
+        "refiner": refiner_run,
+        "privileged-residual": privileged_run,
+        "expert-at-contact": expert_at_contact or None,
+    }
+    chosen = [name for name, value in given.items() if value is not None]
+    if len(chosen) > 1:
+        raise ConfigError(f"give at most one of {', '.join(given)}; got {', '.join(chosen)}")
+    alone = "force-backbone" if reads_force(backbone.state_names) else "backbone"
+    default = chosen[0] if chosen else alone
     m = _Method(
         task,
         backbone.id,
@@ -208,7 +234,17 @@ def evaluate(
         method or default,
         latency_ticks,
         max_duration,
+        None if privileged_run is None else str(privileged_run),
+        expert_at_contact,
     )
+    refuse_unfinished_backbone(backbone.id, allow_unfinished)
+    for flag, run in (
+        ("--adapter", adapter_run),
+        ("--refiner", refiner_run),
+        ("--privileged-adapter", privileged_run),
+    ):
+        if run is not None:
+            refuse_unfinished(run, flag, allow_unfinished)
     loaded = _Loaded.of(m, backbone)  # also checks the runs before any trial
     out.mkdir(parents=True, exist_ok=True)
     jobs = [
@@ -216,35 +252,29 @@ def evaluate(
     ]
     outcomes: list[TrialOutcome] = []
     for job in list(jobs):
+        interrupted = partial_path(job[1])
+        if resume and discard_interrupted and interrupted.exists() and not job[1].exists():
+            log(f"{interrupted}: an interrupted trial, discarded and run again")
+            interrupted.unlink()
         if job[1].exists() and resume:
             outcomes.append(_recorded_outcome(*job))
             jobs.remove(job)
         elif job[1].exists() or partial_path(job[1]).exists():
             raise OutputExistsError(job[1] if job[1].exists() else partial_path(job[1]))
+
+    def finished(outcome: TrialOutcome, policy: CommandSource | None) -> None:
+        outcomes.append(outcome)
+        if on_trial is not None:
+            on_trial(outcome, policy)
+        if on_progress is not None:
+            on_progress(result_of(task, m.method, outcomes))
+
     if workers == 1:
         for job in jobs:
-            outcome, policy = _trial(m, loaded, *job)
-            outcomes.append(outcome)
-            if on_trial is not None:
-                on_trial(outcome, policy)
+            finished(*_trial(m, loaded, *job))
     elif jobs:
         ctx = mp.get_context("spawn")  # each worker makes its own GL context
         with ctx.Pool(min(workers, len(jobs)), initializer=_init_worker, initargs=(m,)) as pool:
             for outcome in pool.imap_unordered(_work, jobs):
-                outcomes.append(outcome)
-                if on_trial is not None:
-                    on_trial(outcome, None)
-    result = EvalResult(task, m.method)
-    for outcome in sorted(outcomes, key=lambda o: o.seed):
-        result.outcomes.append(outcome)
-        result.trials += 1
-        result.n_strict += outcome.strict
-        result.n_loose += outcome.loose
-    return result
-
-
-def write_results(results: list[EvalResult], path: Path) -> None:
-    """One JSON entry per (task, method)."""
-    if path.exists():
-        raise OutputExistsError(path)
-    path.write_text(json.dumps([r.to_dict() for r in results], indent=1))
+                finished(outcome, None)
+    return result_of(task, m.method, outcomes)

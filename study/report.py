@@ -1,18 +1,42 @@
-"""The paper's two tables from evaluation JSON files: strict success and conditional completion."""
+"""The study's tables from evaluation JSON files: strict and loose success, conditional
+completion, each cell with its count and Wilson 95% interval, and the exact McNemar test of every
+method against the backbone on the seeds both ran."""
 
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
 from pathlib import Path
 
+from adapter.atomic_file import write_text_atomic
+from study.eval_result import UNFINISHED
+from study.stats import mcnemar_exact, wilson_interval
 from teleop.errors import InputFileError, OutputExistsError
 from teleop.tasks.registry import TASKS
 
 TASK_ORDER = ["pump_bottle", "clean_whiteboard", "insert_plug", "flip_rocker_switch"]
+BASELINE = "backbone"
+"""The method every other one is paired against."""
+
+Counts = Callable[[dict], tuple[int, int] | None]
+"""(successes k, trials n) of one entry, or None where the rate is undefined."""
+
+
+def _check_outcomes(path: Path, item: dict) -> None:
+    outcomes = item.get("outcomes", [])
+    if not isinstance(outcomes, list) or not all(
+        isinstance(o, dict) and {"seed", "strict", "loose"} <= set(o) for o in outcomes
+    ):
+        raise InputFileError(path, "outcomes need seed, strict, loose per trial")
+    seeds = [o["seed"] for o in outcomes]
+    if len(set(seeds)) != len(seeds):
+        raise InputFileError(path, f"{item['method']}/{item['task']}: a seed given twice")
 
 
 def load_results(paths: list[str | Path]) -> list[dict]:
+    """Entries of every file, in order; refuses one (method, task) entry given twice."""
     entries: list[dict] = []
+    origin: dict[tuple[str, str], Path] = {}
     for p in map(Path, paths):
         try:
             data = json.loads(p.read_text())
@@ -32,11 +56,31 @@ def load_results(paths: list[str | Path]) -> list[dict]:
                 raise InputFileError(p, "entries need task, method, trials, n_strict, n_loose")
             if item["task"] not in TASKS:
                 raise InputFileError(p, f"unknown task {item['task']!r}")
+            if UNFINISHED in item:
+                planned = (item[UNFINISHED] or {}).get("trials_planned", "?")
+                raise InputFileError(
+                    p,
+                    f"an unfinished eval ({item['trials']} of {planned} trials); "
+                    "finish it with vtb eval --resume",
+                )
+            key = (item["method"], item["task"])
+            if key in origin:
+                raise InputFileError(
+                    p, f"entry {key[0]}/{key[1]} given twice (also in {origin[key]})"
+                )
+            origin[key] = p
+            _check_outcomes(p, item)
             entries.append(item)
     return entries
 
 
-def _table(entries: list[dict], value, title: str) -> list[str]:
+def _cell(k: int, n: int) -> str:
+    """``40.0 (8/20, 21.9-61.3)``: the rate, the count and its Wilson 95% interval, in %."""
+    ci = wilson_interval(k, n)
+    return f"{100 * k / n:.1f} ({k}/{n}, {100 * ci.low:.1f}-{100 * ci.high:.1f})"
+
+
+def _table(entries: list[dict], counts: Counts, title: str) -> list[str]:
     tasks = [t for t in TASK_ORDER if any(e["task"] == t for e in entries)]
     methods = list(dict.fromkeys(e["method"] for e in entries))
     cells = {(e["method"], e["task"]): e for e in entries}
@@ -47,35 +91,92 @@ def _table(entries: list[dict], value, title: str) -> list[str]:
         "| --- |" + " --- |" * (len(tasks) + 1),
     ]
     for m in methods:
-        row, numbers = [], []
+        row, rates = [], []
         for t in tasks:
-            v = value(cells[(m, t)]) if (m, t) in cells else None
-            row.append("-" if v is None else f"{100 * v:.1f}")
-            if v is not None:
-                numbers.append(v)
-        avg = f"{100 * sum(numbers) / len(numbers):.1f}" if numbers else "-"
+            kn = counts(cells[(m, t)]) if (m, t) in cells else None
+            row.append("-" if kn is None else _cell(*kn))
+            if kn is not None:
+                rates.append(kn[0] / kn[1])
+        avg = f"{100 * sum(rates) / len(rates):.1f}" if rates else "-"
         lines.append(f"| {m} | " + " | ".join(row) + f" | {avg} |")
     return lines + [""]
 
 
+def _discordant(entry: dict, base: dict, key: str) -> tuple[int, int, int]:
+    """(shared seeds, seeds only ``entry`` passed on ``key``, seeds only ``base`` passed)."""
+    mine = {o["seed"]: bool(o[key]) for o in entry.get("outcomes", [])}
+    theirs = {o["seed"]: bool(o[key]) for o in base.get("outcomes", [])}
+    shared = mine.keys() & theirs.keys()
+    only_mine = sum(mine[s] and not theirs[s] for s in shared)
+    only_theirs = sum(theirs[s] and not mine[s] for s in shared)
+    return len(shared), only_mine, only_theirs
+
+
+def _paired_table(entries: list[dict]) -> list[str]:
+    """Each method against the backbone on the same task, over the seeds both ran."""
+    title = f"### Paired against {BASELINE}: exact McNemar test on shared seeds"
+    base = {e["task"]: e for e in entries if e["method"] == BASELINE}
+    pairs = [e for e in entries if e["method"] != BASELINE and e["task"] in base]
+    pairs.sort(key=lambda e: TASK_ORDER.index(e["task"]))
+    if not pairs:
+        return [title, "", f"No method shares a task with one named {BASELINE!r}.", ""]
+    lines = [
+        title,
+        "",
+        "| Method | Task | Shared seeds | Strict: only method / only backbone | p strict "
+        "| Loose: only method / only backbone | p loose |",
+        "| --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for e in pairs:
+        row = [e["method"], e["task"]]
+        for key in ("strict", "loose"):
+            shared, only_mine, only_base = _discordant(e, base[e["task"]], key)
+            if key == "strict":
+                row.append(str(shared))
+            p = f"{mcnemar_exact(only_mine, only_base):.3g}" if shared else "-"
+            row += [f"{only_mine} / {only_base}", p]
+        lines.append("| " + " | ".join(row) + " |")
+    note = (
+        "Two-sided exact McNemar test: a binomial test of the discordant seeds (one method "
+        "succeeded, the other did not); p = 1 when there are none, - without shared seeds."
+    )
+    return lines + ["", note, ""]
+
+
 def render_report(entries: list[dict]) -> str:
+    """Markdown: three rate tables (cells: %, k/n and Wilson 95% interval) and the paired test."""
     strict = _table(
         entries,
-        lambda e: e["n_strict"] / e["trials"] if e["trials"] else None,
+        lambda e: (e["n_strict"], e["trials"]) if e["trials"] else None,
         "Strict success rate SR_strict (%)",
+    )
+    loose = _table(
+        entries,
+        lambda e: (e["n_loose"], e["trials"]) if e["trials"] else None,
+        "Loose success rate SR_loose (%)",
     )
     rho = _table(
         entries,
-        lambda e: e["n_strict"] / e["n_loose"] if e["n_loose"] else None,
+        lambda e: (e["n_strict"], e["n_loose"]) if e["n_loose"] else None,
         "Conditional completion rate rho_sl = N_strict / N_loose (%)",
     )
     trials = ", ".join(f"{e['method']}/{e['task']}: {e['trials']}" for e in entries)
-    return "\n".join([*strict, *rho, f"Trials per cell: {trials}.", ""])
+    return "\n".join(
+        [
+            *strict,
+            *loose,
+            *rho,
+            "Cells: rate (k/n, Wilson 95% interval), in %. Average: the mean of the rates.",
+            "",
+            *_paired_table(entries),
+            f"Trials per cell: {trials}.",
+            "",
+        ]
+    )
 
 
 def write_report(paths: list[str | Path], out: str | Path) -> Path:
     out = Path(out)
     if out.exists():
         raise OutputExistsError(out)
-    out.write_text(render_report(load_results(paths)))
-    return out
+    return write_text_atomic(out, render_report(load_results(paths)))

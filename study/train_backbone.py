@@ -1,24 +1,51 @@
 """The embedded default backbone: a small lerobot ACT policy trained from scratch on CPU.
 
 Its inputs are the joint state and the visible scene state only (no images, forces, torques
-or hidden parameters); chunk size 50. The checkpoint is a plain lerobot policy folder (policy,
-pre- and post-processors), used as ``lerobot:CKPT`` everywhere else.
+or hidden parameters); chunk size 50. With ``with_force`` (the force-backbone baseline) its
+``observation.state`` also carries the estimated wrench and external joint torques
+(``dataset.force_state``), since lerobot reads proprioception from that key only. The
+checkpoint is a plain lerobot policy folder (policy, pre- and post-processors, and
+``vtb_backbone.json`` with the state's names and the training's progress), used as
+``lerobot:CKPT`` everywhere else. SIGINT or SIGTERM writes the checkpoint of the steps done,
+marked ``"finished": false``; ``training_state/`` (the optimiser and step) lets ``--resume``
+continue it, and evaluation refuses an unfinished backbone unless told otherwise.
 """
 
 from __future__ import annotations
 
 import json
 import shutil
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
 import numpy as np
 import torch
 from tqdm import tqdm
 
-from dataset.features import ACTION, ENV_STATE, STATE
+from adapter.atomic_file import write_failure
+from adapter.checkpoint import load_optimizer, load_weights, save_optimizer
+from adapter.interrupt_guard import InterruptGuard
+from dataset.backbones.lerobot_policy import SUMMARY
+from dataset.features import ACTION, EFFORT, ENV_STATE, STATE, WRENCH
+from dataset.force_state import (
+    FORCE_STATE_NAMES,
+    PLAIN_STATE_NAMES,
+    state_layout,
+    state_with_force,
+    stats_with_force,
+)
 from dataset.lerobot_root import open_dataset
-from teleop.errors import OutputExistsError
+from teleop.errors import (
+    ConfigError,
+    InputFileError,
+    OutputExistsError,
+    require_positive,
+    require_seed,
+)
+
+TRAIN_STATE = "training_state"
+"""Folder in the checkpoint: optimiser state and step, for ``--resume``."""
 
 
 @dataclass(frozen=True)
@@ -33,15 +60,60 @@ class BackboneTrainConfig:
     feedforward: int = 512
     encoder_layers: int = 2
     seed: int = 0
+    with_force: bool = False
+    """The force-backbone baseline: the estimated wrench (6) and external joint torques (7)
+    join the joint state in ``observation.state`` (21 dims)."""
+
+    def __post_init__(self) -> None:
+        require_positive("--steps", self.steps)
+        require_positive("--batch-size", self.batch_size)
+        require_positive("lr", self.lr)
+        for name in ("chunk_size", "dim_model", "heads", "feedforward", "encoder_layers"):
+            require_positive(name, getattr(self, name))
+        require_seed("--seed", self.seed)
+
+
+def read_summary(path: Path) -> dict | None:
+    """The checkpoint's ``vtb_backbone.json`` (None for a lerobot checkpoint without it)."""
+    summary = Path(path) / SUMMARY
+    if not summary.is_file():
+        return None
+    try:
+        data = json.loads(summary.read_text())
+    except (OSError, ValueError) as exc:
+        raise InputFileError(summary, f"unreadable ({exc})") from None
+    if not isinstance(data, dict):
+        raise InputFileError(summary, "not a backbone summary")
+    return data
+
+
+def refuse_unfinished_backbone(spec: str, allow: bool = False) -> None:
+    """A ConfigError for ``lerobot:PATH`` trained fewer steps than asked, unless ``allow``."""
+    kind, _, arg = spec.partition(":")
+    if kind != "lerobot" or allow:
+        return
+    summary = read_summary(Path(arg))
+    if summary is not None and summary.get("finished") is False:
+        raise ConfigError(
+            f"--backbone {arg}: unfinished ({summary.get('steps')} of "
+            f"{summary.get('steps_planned')} steps); continue it with vtb train-backbone "
+            "--resume, or pass --allow-unfinished"
+        )
 
 
 class _Chunks(torch.utils.data.Dataset):
     """(state, env state, 50-step action chunk with padding flags) from the parquet columns,
     without decoding the videos the backbone does not read."""
 
-    def __init__(self, ds, chunk: int) -> None:
+    def __init__(self, ds, chunk: int, with_force: bool) -> None:
         rows = ds.hf_dataset.with_format("numpy")
         self.state = np.asarray(rows[STATE], dtype=np.float32)
+        if with_force and self.state.shape[1] == len(PLAIN_STATE_NAMES):
+            self.state = state_with_force(
+                self.state,
+                np.asarray(rows[WRENCH], dtype=np.float32),
+                np.asarray(rows[EFFORT], dtype=np.float32),
+            )
         self.env = np.asarray(rows[ENV_STATE], dtype=np.float32)
         self.action = np.asarray(rows[ACTION], dtype=np.float32)
         self.episode = np.asarray(rows["episode_index"])
@@ -73,17 +145,32 @@ def train_backbone(
     *,
     repo_id: str = "local/vtb",
     progress: bool = True,
+    resume: bool = False,
+    log: Callable[[str], None] = print,
 ) -> dict:
+    """Train into ``out`` (new, or continued with ``resume``); returns the summary."""
+    root, out = Path(root), Path(out)
+    if out.exists() and not resume:
+        raise OutputExistsError(out)
+    if resume:
+        cfg = _resumed_config(out, root, cfg)
+    ds = open_dataset(root, repo_id)  # checked before lerobot's policies load (seconds)
     from lerobot.policies.act.configuration_act import ACTConfig
     from lerobot.policies.factory import make_policy, make_pre_post_processors
     from lerobot.utils.feature_utils import dataset_to_policy_features
 
-    root, out = Path(root), Path(out)
-    if out.exists():
-        raise OutputExistsError(out)
-    ds = open_dataset(root, repo_id)
     torch.manual_seed(cfg.seed)
     feats = dataset_to_policy_features(ds.meta.features)
+    stored = ds.meta.features[STATE]
+    layout = state_layout(stored.get("names"), int(stored["shape"][0]))
+    if layout != PLAIN_STATE_NAMES and not cfg.with_force:
+        raise ConfigError(f"{root}: its observation.state carries force; use --with-force")
+    names, stats = PLAIN_STATE_NAMES, ds.meta.stats
+    if cfg.with_force:
+        names = FORCE_STATE_NAMES
+        if layout == PLAIN_STATE_NAMES:  # build the state with force from the three features
+            stats = {**stats, STATE: stats_with_force(stats)}
+            feats[STATE] = replace(feats[STATE], shape=(len(FORCE_STATE_NAMES),))
     act = ACTConfig(
         chunk_size=cfg.chunk_size,
         n_action_steps=cfg.chunk_size,
@@ -100,46 +187,97 @@ def train_backbone(
     )
     act.input_features = {k: feats[k] for k in (STATE, ENV_STATE)}  # never forces or images
     policy = make_policy(act, ds_meta=ds.meta)
-    pre, post = make_pre_post_processors(act, dataset_stats=ds.meta.stats)
-    data = _Chunks(ds, cfg.chunk_size)
-    loader = torch.utils.data.DataLoader(
-        data,
-        batch_size=cfg.batch_size,
-        shuffle=True,
-        generator=torch.Generator().manual_seed(cfg.seed),
-        drop_last=len(data) > cfg.batch_size,
-    )
+    pre, post = make_pre_post_processors(act, dataset_stats=stats)
+    data = _Chunks(ds, cfg.chunk_size, cfg.with_force)
     optimizer = torch.optim.AdamW(policy.parameters(), lr=cfg.lr, weight_decay=1e-4)
-    policy.train()
-    step, loss_value = 0, float("nan")
-    bar = tqdm(total=cfg.steps, desc="train-backbone", disable=not progress)
-    while step < cfg.steps:
-        for batch in loader:
-            loss, _ = policy.forward(pre(batch))
-            optimizer.zero_grad()
-            loss.backward()
-            torch.nn.utils.clip_grad_norm_(policy.parameters(), 10.0)
-            optimizer.step()
-            step += 1
-            loss_value = float(loss.detach())
-            bar.update(1)
-            bar.set_postfix(loss=f"{loss_value:.4f}")
-            if step >= cfg.steps:
-                break
-    bar.close()
+    with InterruptGuard() as guard:
+        step, loss_value = 0, float("nan")
+        if resume:
+            load_weights(policy, out)
+            state = load_optimizer(out / TRAIN_STATE, optimizer)
+            step, loss_value = int(state["step"]), float(state.get("final_loss", "nan"))
+            log(f"{out}: resuming from step {step} of {cfg.steps}")
+        loader = torch.utils.data.DataLoader(
+            data,
+            batch_size=cfg.batch_size,
+            shuffle=True,
+            generator=torch.Generator().manual_seed(cfg.seed + step),
+            drop_last=len(data) > cfg.batch_size,
+        )
+        policy.train()
+        bar = tqdm(total=cfg.steps, initial=step, desc="train-backbone", disable=not progress)
+        while step < cfg.steps and guard.signum is None:
+            for batch in loader:
+                loss, _ = policy.forward(pre(batch))
+                optimizer.zero_grad()
+                loss.backward()
+                torch.nn.utils.clip_grad_norm_(policy.parameters(), 10.0)
+                optimizer.step()
+                step += 1
+                loss_value = float(loss.detach())
+                bar.update(1)
+                bar.set_postfix(loss=f"{loss_value:.4f}")
+                if step >= cfg.steps or guard.signum is not None:
+                    break
+        bar.close()
+        summary = {
+            "steps": step,
+            "steps_planned": cfg.steps,
+            "finished": step >= cfg.steps,
+            "final_loss": loss_value,
+            "dataset": str(root.resolve()),
+            "inputs": [STATE, ENV_STATE],
+            "state_names": list(names),
+            "with_force": cfg.with_force,
+            "chunk_size": cfg.chunk_size,
+            "parameters": sum(p.numel() for p in policy.parameters()),
+            "train": asdict(cfg),
+        }
+        _save(out, policy, pre, post, optimizer, summary)
+        if not summary["finished"]:
+            guard.raise_if_interrupted(
+                f"{out}: checkpoint of step {step} of {cfg.steps} kept, marked unfinished; "
+                "continue with --resume"
+            )
+    return summary
+
+
+def _resumed_config(out: Path, root: Path, cfg: BackboneTrainConfig) -> BackboneTrainConfig:
+    """The run's own configuration with the new step count; it must be this dataset's."""
+    summary = read_summary(out)
+    if summary is None or not (out / TRAIN_STATE).is_dir():
+        raise InputFileError(out, "nothing to resume (no vtb_backbone.json and training_state)")
+    if summary.get("dataset") != str(root.resolve()):
+        raise ConfigError(f"--resume: {out} was trained on {summary.get('dataset')}, not {root}")
+    if cfg.steps < int(summary["steps"]):
+        raise ConfigError(f"--steps {cfg.steps}: {out} already has {summary['steps']} steps")
+    try:
+        return BackboneTrainConfig(**{**summary["train"], "steps": cfg.steps})
+    except (KeyError, TypeError) as exc:
+        raise InputFileError(out / SUMMARY, f"no training configuration ({exc})") from None
+
+
+def _save(out: Path, policy, pre, post, optimizer: torch.optim.Optimizer, summary: dict) -> None:
+    """The lerobot checkpoint, the summary and the training state, built beside ``out`` and
+    moved into place whole (replacing an unfinished one)."""
     tmp = out.with_name(out.name + ".partial")
     shutil.rmtree(tmp, ignore_errors=True)
-    policy.save_pretrained(tmp)
-    pre.save_pretrained(tmp)
-    post.save_pretrained(tmp)
-    summary = {
-        "steps": step,
-        "final_loss": loss_value,
-        "dataset": str(root.resolve()),
-        "inputs": [STATE, ENV_STATE],
-        "chunk_size": cfg.chunk_size,
-        "parameters": sum(p.numel() for p in policy.parameters()),
-    }
-    (tmp / "vtb_backbone.json").write_text(json.dumps(summary, indent=1))
+    try:
+        policy.save_pretrained(tmp)
+        pre.save_pretrained(tmp)
+        post.save_pretrained(tmp)
+        (tmp / TRAIN_STATE).mkdir()
+        save_optimizer(tmp / TRAIN_STATE, optimizer, {"step": summary["steps"], **summary})
+        (tmp / SUMMARY).write_text(json.dumps(summary, indent=1))
+    except BaseException as exc:  # an interrupt or a full disk: nothing half-written stays
+        shutil.rmtree(tmp, ignore_errors=True)
+        failure = write_failure(out, exc)
+        if failure is not None:
+            raise failure from None
+        raise
+    old = out.with_name(out.name + ".old")
+    if out.exists():
+        shutil.rmtree(old, ignore_errors=True)
+        out.rename(old)
     tmp.rename(out)
-    return summary
+    shutil.rmtree(old, ignore_errors=True)

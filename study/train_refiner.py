@@ -1,21 +1,41 @@
-"""Train the chunk refiner on a residual dataset: pairs (A0, A1 - A0, force at the chunk start)."""
+"""Train the chunk refiner on a residual dataset: pairs (A0, A1 - A0, force at the chunk start).
+
+Checkpoints, ``--resume``, the run's status and interruption (SIGINT, SIGTERM: a checkpoint of
+the steps done) work as for the adapter (``adapter/train.py``).
+"""
 
 from __future__ import annotations
 
-import json
+from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
 import torch
-from safetensors.torch import load_file
 from tqdm import tqdm
 
-from adapter.checkpoint import CONFIG, latest_checkpoint, save_checkpoint
+from adapter.atomic_file import write_json_atomic
+from adapter.checkpoint import (
+    CONFIG,
+    latest_checkpoint,
+    load_optimizer,
+    load_run_config,
+    load_weights,
+    save_checkpoint,
+)
+from adapter.interrupt_guard import InterruptGuard
+from adapter.resume import check_same_residuals, resume_point
+from adapter.run_status import write_status
 from adapter.train import split_episodes
-from dataset.residual_store import ResidualDataset, read_json
+from dataset.residual_store import ResidualDataset, check_residual_set
 from study.refiner import ChunkRefiner, RefinerConfig
-from teleop.errors import InputFileError, OutputExistsError
+from teleop.errors import (
+    ConfigError,
+    InputFileError,
+    OutputExistsError,
+    require_positive,
+    require_seed,
+)
 
 
 @dataclass(frozen=True)
@@ -25,6 +45,16 @@ class RefinerTrainConfig:
     lr: float = 3e-4
     seed: int = 0
     val_fraction: float = 0.2
+    checkpoint_every: int = 500
+
+    def __post_init__(self) -> None:
+        require_positive("--steps", self.steps)
+        require_positive("batch_size", self.batch_size)
+        require_positive("lr", self.lr)
+        require_positive("checkpoint_every", self.checkpoint_every)
+        require_seed("--seed", self.seed)
+        if not 0.0 <= self.val_fraction < 1.0:
+            raise ConfigError(f"val_fraction must be in [0, 1), got {self.val_fraction}")
 
 
 def _pairs(data: ResidualDataset):
@@ -50,19 +80,27 @@ def train_refiner(
     cfg: RefinerTrainConfig,
     model_cfg: RefinerConfig | None = None,
     *,
+    resume: bool = False,
     progress: bool = True,
+    log: Callable[[str], None] = print,
 ) -> dict:
+    """Train into ``run`` (new, or continued with ``resume``); returns the last metrics."""
     residuals, run = Path(residuals), Path(run)
-    if run.exists():
+    manifest, stats = check_residual_set(residuals)
+    if run.exists() and not resume:
         raise OutputExistsError(run)
-    manifest = read_json(residuals / "manifest.json")
-    stats = read_json(residuals / "stats.json")
     dims = {
         "action_dim": len(manifest["action_names"]),
         "force_dim": len(manifest["force_names"]),
         "horizon": int(manifest["config"]["horizon"]),
     }
-    model_cfg = RefinerConfig(**{**(model_cfg or RefinerConfig()).to_dict(), **dims})
+    if resume:
+        saved = load_run_config(run)
+        model_cfg = refiner_config_of(run, saved)
+        check_same_residuals(run, saved, manifest, residuals, dims, model_cfg.to_dict())
+        cfg = RefinerTrainConfig(**{**saved["train"], "steps": cfg.steps})
+    else:
+        model_cfg = RefinerConfig(**{**(model_cfg or RefinerConfig()).to_dict(), **dims})
     torch.manual_seed(cfg.seed)
     train_eps, val_eps = split_episodes(
         int(manifest["counts"]["episodes"]), cfg.val_fraction, cfg.seed
@@ -73,41 +111,75 @@ def train_refiner(
     model = ChunkRefiner(model_cfg)
     model.set_statistics(stats)
     optimizer = torch.optim.AdamW(model.parameters(), lr=cfg.lr, weight_decay=1e-4)
-    run.mkdir(parents=True)
-    (run / CONFIG).write_text(
-        json.dumps(
-            {
-                "refiner": model_cfg.to_dict(),
-                "train": asdict(cfg),
-                "manifest": manifest,
-                "split": {"train": train_eps, "validation": val_eps},
-            },
-            indent=1,
-        )
-    )
-    gen = torch.Generator().manual_seed(cfg.seed)
-    loss_value = float("nan")
-    for _ in tqdm(range(cfg.steps), desc="train-refiner", disable=not progress):
-        idx = torch.randint(len(a0), (cfg.batch_size,), generator=gen)
-        loss = model.bridge_loss(a0[idx], res[idx], force[idx], mask[idx])
-        optimizer.zero_grad()
-        loss.backward()
-        torch.nn.utils.clip_grad_norm_(model.parameters(), 1.0)
-        optimizer.step()
-        loss_value = float(loss.detach())
-    metrics = {"step": cfg.steps, "train_loss": loss_value}
-    save_checkpoint(run, cfg.steps, model, optimizer, metrics)
-    return metrics
+    start, metrics = 0, {}
+    if resume:
+        start, metrics = resume_point(run, cfg.steps, log)
+        folder = latest_checkpoint(run)
+        if folder is not None:
+            load_weights(model, folder)
+            load_optimizer(folder, optimizer)
+        if start >= cfg.steps:
+            write_status(run, start, cfg.steps)
+            return metrics
+    with InterruptGuard() as guard:
+        if not resume:
+            run.mkdir()
+            write_json_atomic(
+                run / CONFIG,
+                {
+                    "refiner": model_cfg.to_dict(),
+                    "train": asdict(cfg),
+                    "residuals": str(residuals),
+                    "manifest": manifest,
+                    "split": {"train": train_eps, "validation": val_eps},
+                },
+            )
+        write_status(run, start, cfg.steps)
+        gen = torch.Generator().manual_seed(cfg.seed + start)
+        loss_value = float(metrics.get("train_loss", "nan"))
+        step = start
+        bar = tqdm(total=cfg.steps, initial=start, desc="train-refiner", disable=not progress)
+        while step < cfg.steps and guard.signum is None:
+            idx = torch.randint(len(a0), (cfg.batch_size,), generator=gen)
+            loss = model.bridge_loss(a0[idx], res[idx], force[idx], mask[idx])
+            optimizer.zero_grad()
+            loss.backward()
+            torch.nn.utils.clip_grad_norm_(model.parameters(), 1.0)
+            optimizer.step()
+            step += 1
+            loss_value = float(loss.detach())
+            bar.update(1)
+            if step % cfg.checkpoint_every == 0 or step == cfg.steps:
+                save_checkpoint(run, step, model, optimizer, {"train_loss": loss_value})
+                write_status(run, step, cfg.steps)
+        bar.close()
+        if guard.signum is not None and step < cfg.steps:
+            if latest_checkpoint(run) is None or step % cfg.checkpoint_every:
+                state = {"train_loss": loss_value, "interrupted": True}
+                save_checkpoint(run, step, model, optimizer, state)
+            write_status(run, step, cfg.steps)
+            guard.raise_if_interrupted(
+                f"{run}: checkpoint of step {step} of {cfg.steps} kept, marked unfinished; "
+                "continue with --resume"
+            )
+    return {"step": step, "train_loss": loss_value}
+
+
+def refiner_config_of(run: Path, config: dict) -> RefinerConfig:
+    """The refiner's configuration in a run's ``config.json``, checked."""
+    if "refiner" not in config:
+        raise InputFileError(run, "not a refiner run (no 'refiner' in config.json)")
+    try:
+        return RefinerConfig(**config["refiner"])
+    except TypeError as exc:
+        raise InputFileError(run / CONFIG, f"not a refiner configuration ({exc})") from None
 
 
 def load_refiner(run: str | Path) -> ChunkRefiner:
     run = Path(run)
-    config = json.loads((run / CONFIG).read_text())
-    if "refiner" not in config:
-        raise InputFileError(run, "not a refiner run")
-    model = ChunkRefiner(RefinerConfig(**config["refiner"]))
+    model = ChunkRefiner(refiner_config_of(run, load_run_config(run)))
     folder = latest_checkpoint(run)
     if folder is None:
         raise InputFileError(run, "has no checkpoint yet")
-    model.load_state_dict(load_file(folder / "model.safetensors"))
+    load_weights(model, folder)
     return model.eval()

@@ -13,6 +13,21 @@ from viewer.profiles import z_profile
 
 TIMELINE = "time"
 """Duration timeline: seconds since the start of each episode."""
+WALL_TIMELINE = "message_log_time"
+"""Timestamp timeline: the recording's own log times (wall-clock start + simulation time), the
+timeline Rerun's MCAP importer uses too."""
+
+
+def _indexes(episode: RecordedEpisode, seconds) -> list[rr.TimeColumn]:
+    """Both timelines at ``seconds`` (s of simulation time); the timestamp one only when the
+    file records its start."""
+    seconds = np.asarray(seconds, dtype=float)
+    out = [rr.TimeColumn(TIMELINE, duration=seconds)]
+    start = episode.header.start_time_ns if episode.header is not None else 0
+    if start:
+        ns = start + np.round(seconds * 1e9).astype(np.int64)
+        out.append(rr.TimeColumn(WALL_TIMELINE, timestamp=ns.astype("datetime64[ns]")))
+    return out
 
 
 def episode_root(episode: RecordedEpisode) -> str:
@@ -47,7 +62,7 @@ def _metadata_markdown(episode: RecordedEpisode) -> str:
 def log_episode(rec: rr.RecordingStream, episode: RecordedEpisode) -> str:
     """Log every entity of one episode under ``episodes/ID``; returns that root."""
     root = episode_root(episode)
-    times = [rr.TimeColumn(TIMELINE, duration=episode.time)]
+    times = _indexes(episode, episode.time)
 
     def scalars(path: str, values: np.ndarray) -> None:
         rec.send_columns(
@@ -93,7 +108,7 @@ def log_episode(rec: rr.RecordingStream, episode: RecordedEpisode) -> str:
     if markers:
         rec.send_columns(
             f"{root}/events",
-            indexes=[rr.TimeColumn(TIMELINE, duration=[m.time for m in markers])],
+            indexes=_indexes(episode, [m.time for m in markers]),
             columns=rr.TextLog.columns(
                 text=[m.text for m in markers], level=[m.level for m in markers]
             ),

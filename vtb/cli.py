@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
 
 import teleop  # noqa: F401  (sets the headless GL backend before mujoco loads)
@@ -11,7 +12,7 @@ from dataset import cli as dataset_cli
 from recorder import cli as recorder_cli
 from study import cli as study_cli
 from teleop import cli as teleop_cli
-from teleop.errors import VtbError
+from teleop.errors import Interrupted, VtbError, os_error_text
 from viewer import cli as viewer_cli
 from vtb import demo
 
@@ -31,17 +32,43 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _raise_terminated(signum: int, frame: object) -> None:
+    raise Interrupted(signum)
+
+
+def _os_problem(exc: OSError) -> str:
+    """One line for an operating-system failure: the file and what went wrong."""
+    return f"{exc.filename}: {os_error_text(exc)}" if exc.filename else os_error_text(exc)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    # SIGTERM interrupts like Ctrl-C (so cleanup and checkpoints run) instead of killing.
+    previous = signal.getsignal(signal.SIGTERM)
+    try:
+        signal.signal(signal.SIGTERM, _raise_terminated)
+    except ValueError:  # not the main thread: leave signals alone
+        previous = None
     try:
         return int(args.func(args) or 0)
     except VtbError as exc:
         print(f"vtb {args.command}: error: {exc}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print(f"vtb {args.command}: interrupted", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as exc:
+        name = getattr(exc, "signal_name", "SIGINT")
+        detail = str(exc)
+        print(
+            f"vtb {args.command}: interrupted ({name})" + (f": {detail}" if detail else ""),
+            file=sys.stderr,
+        )
+        return int(getattr(exc, "exit_code", 130))
+    except OSError as exc:  # the environment, not the input: a full disk, a permission
+        print(f"vtb {args.command}: error: {_os_problem(exc)}", file=sys.stderr)
+        return 2
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
 
 
 if __name__ == "__main__":

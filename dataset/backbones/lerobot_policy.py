@@ -3,6 +3,8 @@
 Loads the config, weights and the pre/post-processor pipelines saved beside them
 (``save_pretrained`` of the policy and of both pipelines), and calls
 ``predict_action_chunk``: the chunk comes back unnormalised, in the dataset's action space.
+The layout of ``observation.state`` comes from ``vtb_backbone.json`` (written by ``vtb
+train-backbone``) when present, else from its size (``dataset.force_state``).
 """
 
 from __future__ import annotations
@@ -14,7 +16,12 @@ import numpy as np
 import torch
 
 from dataset.backbone import Backbone, Observation
-from teleop.errors import InputFileError
+from dataset.features import STATE
+from dataset.force_state import PLAIN_STATE_NAMES, state_layout
+from teleop.errors import ConfigError, InputFileError
+
+SUMMARY = "vtb_backbone.json"
+"""Written beside the weights by ``vtb train-backbone``: inputs, state names, training."""
 
 
 class LeRobotBackbone(Backbone):
@@ -37,6 +44,17 @@ class LeRobotBackbone(Backbone):
         self.device = device
         self.horizon = int(getattr(config, "chunk_size", getattr(config, "n_action_steps", 1)))
         self._inputs = frozenset(config.input_features)
+        self._state_names = PLAIN_STATE_NAMES
+        if STATE in config.input_features:
+            summary = self.path / SUMMARY
+            names = None
+            if summary.is_file():
+                names = json.loads(summary.read_text()).get("state_names")
+            size = int(config.input_features[STATE].shape[0])
+            try:
+                self._state_names = state_layout(names, size)
+            except ConfigError as exc:
+                raise InputFileError(self.path, str(exc)) from None
 
     @property
     def id(self) -> str:
@@ -45,6 +63,10 @@ class LeRobotBackbone(Backbone):
     @property
     def input_keys(self) -> frozenset[str]:
         return self._inputs
+
+    @property
+    def state_names(self) -> tuple[str, ...]:
+        return self._state_names
 
     @torch.inference_mode()
     def predict_chunk(self, observation: Observation) -> np.ndarray:

@@ -22,11 +22,21 @@ from teleop.errors import InputFileError, OutputExistsError
 
 from .helpers import keep_all, record_short, rewrite
 
+START_S = 1_750_000_000
+"""SOURCE_DATE_EPOCH of the shared recording: 2025-06-15 15:06:40 UTC."""
+
+
+def _sim_ns(message) -> int:
+    """ns of simulation time of a message in the shared recording."""
+    return message.log_time - START_S * 1_000_000_000
+
 
 @pytest.fixture(scope="module")
 def recorded(tmp_path_factory) -> tuple[Path, list]:
     path = tmp_path_factory.mktemp("rec") / "pump_bottle_000000.mcap"
-    samples = record_short(path)
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("SOURCE_DATE_EPOCH", str(START_S))
+        samples = record_short(path)
     return path, samples
 
 
@@ -134,10 +144,13 @@ def test_plain_mcap_reader_decodes_every_topic(recorded) -> None:
             else:
                 decoder = factory.decoder_for(channel.message_encoding, schemas[channel.schema_id])
                 decoded = decoder(message.data)
-                assert hasattr(decoded, "header")
+                headed = getattr(decoded, "transforms", [decoded])  # a TFMessage: each transform
+                assert channel.topic == Topic.ROBOT_DESCRIPTION.value or all(
+                    hasattr(m, "header") for m in headed
+                )
             seen.add(channel.topic)
         metadata = {m.name: m.metadata for m in reader.iter_metadata()}
-    assert seen == {s.topic.value for s in TOPICS if s.per_sample}
+    assert seen == {s.topic.value for s in TOPICS if s.per_sample or s.latched}
     assert metadata["episode"]["task"] == "pump_bottle"
     assert json.loads(metadata["episode"]["success_strict"]) in (True, False)
 
@@ -168,7 +181,7 @@ def test_same_seed_gives_identical_non_image_channels(tmp_path) -> None:
 
 
 def _nan_wrench(channel, message):
-    if channel.topic == Topic.WRENCH_EXT.value and message.log_time > 1_000_000_000:
+    if channel.topic == Topic.WRENCH_EXT.value and _sim_ns(message) > 1_000_000_000:
         data = bytearray(message.data)
         data[-8:] = np.array([np.nan]).tobytes()  # the last float64: torque z
         message.data = bytes(data)
@@ -176,11 +189,11 @@ def _nan_wrench(channel, message):
 
 
 def _gap(channel, message):
-    return None if 1.0e9 < message.log_time < 1.3e9 else message
+    return None if 1.0e9 < _sim_ns(message) < 1.3e9 else message
 
 
 def _backwards(channel, message):
-    if channel.topic == Topic.JOINT_STATES.value and 1.0e9 < message.log_time < 1.04e9:
+    if channel.topic == Topic.JOINT_STATES.value and 1.0e9 < _sim_ns(message) < 1.04e9:
         message.log_time -= int(0.5e9)
     return message
 

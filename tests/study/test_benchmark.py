@@ -1,6 +1,6 @@
 """The study end to end at a toy scale: every stage runs and the tables appear."""
 
-from study.benchmark import StudyConfig, run_study
+from study.benchmark import METHODS, StudyConfig, run_study
 
 
 def test_tiny_study_writes_the_tables(tmp_path) -> None:
@@ -17,8 +17,19 @@ def test_tiny_study_writes_the_tables(tmp_path) -> None:
     lines: list[str] = []
     tables = run_study(tmp_path / "study", cfg, log=lines.append)
     text = tables.read_text()
-    for method in ("backbone", "vt-bridge", "vt-bridge-executed", "vla-touch-refiner"):
+    assert METHODS == (
+        "backbone",
+        "vt-bridge",
+        "vt-bridge-executed",
+        "vla-touch-refiner",
+        "privileged-residual",
+        "expert-at-contact",
+        "force-backbone",
+    )
+    for method in METHODS:
         assert f"| {method} |" in text
+    assert (tmp_path / "study/flip_rocker_switch/residuals_desired/hidden.json").is_file()
+    assert (tmp_path / "study/flip_rocker_switch/backbone_force/vtb_backbone.json").is_file()
     assert "flip_rocker_switch" in text
     again = run_study(tmp_path / "study", cfg, log=lines.append)  # resumes: nothing to redo
     assert again.read_text() == text

@@ -115,8 +115,8 @@ def test_report_renders_both_tables(tmp_path) -> None:
     ]
     text = render_report(entries)
     assert "Strict success rate" in text and "Conditional completion" in text
-    assert "| vt-bridge | 70.0 | 0.0 | 35.0 |" in text
-    assert "| backbone | 6.7 | - | 6.7 |" in text  # rho of 1/15; no plug entry
+    assert "| vt-bridge | 70.0 (14/20, 48.1-85.5) | 0.0 (0/20, 0.0-16.1) | 35.0 |" in text
+    assert "| backbone | 6.7 (1/15, 1.2-29.8) | - | 6.7 |" in text  # rho of 1/15; no plug entry
     src = tmp_path / "r.json"
     src.write_text(json.dumps(entries))
     out = write_report([src], tmp_path / "tables.md")

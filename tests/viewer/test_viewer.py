@@ -60,6 +60,8 @@ def test_saved_rrd_holds_the_mcap_values(episodes, tmp_path) -> None:
     assert np.allclose(np.concatenate(force["Scalars:scalars"]), ep.wrench_ext[:, 2])
     seconds = np.array([t.total_seconds() for t in force["time"]])
     assert np.allclose(seconds, ep.time, atol=1e-6)
+    stamps = np.array([t.value for t in force["message_log_time"]])  # pandas Timestamps, ns
+    assert np.array_equal(stamps, ep.header.start_time_ns + np.round(ep.time * 1e9))
     offset = np.concatenate(cols[f"{root}/pose/z_offset"]["Scalars:scalars"])
     assert np.allclose(offset, ep.pose_desired[:, 2] - ep.pose_executed[:, 2])
     truth = np.concatenate(cols[f"{root}/force/fz_true"]["Scalars:scalars"])

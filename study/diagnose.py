@@ -1,0 +1,150 @@
+"""``vtb diagnose``: why each recorded trial failed, as Markdown tables.
+
+Each trial (an MCAP from ``vtb eval``, or a demonstration) is classified as success (strict),
+missed (the tool's positioning error at first contact is beyond what the task tolerates),
+under-force (it touched, and its peak force stayed below the hidden requirement), over-force
+(the safety reflex tripped, or the peak was far beyond the requirement), timeout (it ran to the
+time limit with none of these) or other. The analysis reads the hidden parameters from each
+recording's header and the simulator's true contact force, and says so in its output; policies
+never see either.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from dataclasses import dataclass
+from enum import StrEnum
+from pathlib import Path
+
+from adapter.atomic_file import write_text_atomic
+from recorder.reader import episode_files, read_episode
+from study.diagnose_rules import TaskRule, rule_for
+from study.report import TASK_ORDER
+from study.trial_features import CONTACT_N, TrialFeatures, trial_features
+from teleop.errors import ConfigError, InputFileError, OutputExistsError, UnknownNameError
+
+
+class Cause(StrEnum):
+    SUCCESS = "success"
+    MISSED = "missed"
+    UNDER_FORCE = "under-force"
+    OVER_FORCE = "over-force"
+    TIMEOUT = "timeout"
+    OTHER = "other"
+
+
+def classify(f: TrialFeatures, rule: TaskRule) -> Cause:
+    """The cause of one trial's outcome. Order matters: a trial stopped by the reflex is
+    over-force wherever it touched; a miss explains the force that followed it."""
+    if f.time_to_success is not None:
+        return Cause.SUCCESS
+    if f.reflex:
+        return Cause.OVER_FORCE
+    if f.onset is None:  # never touched anything
+        return Cause.TIMEOUT if f.timed_out else Cause.OTHER
+    if f.position_error is not None and f.position_error > rule.tolerance:
+        return Cause.MISSED
+    if f.peak_force > rule.over_force_ratio * f.requirement:
+        return Cause.OVER_FORCE
+    if f.peak_force < f.requirement:
+        return Cause.UNDER_FORCE
+    return Cause.TIMEOUT if f.timed_out else Cause.OTHER
+
+
+@dataclass(frozen=True)
+class TrialDiagnosis:
+    path: Path
+    method: str
+    """What drove the follower (``ep.header.source``): a policy's name or ``teleop``."""
+    task: str
+    features: TrialFeatures
+    cause: Cause
+
+
+def diagnose_file(path: Path) -> TrialDiagnosis:
+    ep = read_episode(path, images=False)
+    if ep.header is None:
+        raise InputFileError(path, "no episode metadata: task and parameters unknown")
+    try:
+        rule = rule_for(ep.header.task)
+    except UnknownNameError as exc:
+        raise InputFileError(path, str(exc)) from None
+    features = trial_features(ep, rule)
+    return TrialDiagnosis(
+        path, ep.header.source, ep.header.task, features, classify(features, rule)
+    )
+
+
+def _num(value: float | None, scale: float = 1.0) -> str:
+    return "-" if value is None else f"{scale * value:.1f}"
+
+
+def _order(d: TrialDiagnosis) -> tuple:
+    task = TASK_ORDER.index(d.task) if d.task in TASK_ORDER else len(TASK_ORDER)
+    return task, d.task, d.method
+
+
+def render_diagnosis(rows: list[TrialDiagnosis]) -> str:
+    """Markdown: causes per (method, task), then one row per trial."""
+    causes = list(Cause)
+    groups: dict[tuple[str, str], Counter] = {}
+    for d in sorted(rows, key=_order):
+        groups.setdefault((d.method, d.task), Counter())[d.cause] += 1
+    lines = [
+        "### Causes per method and task",
+        "",
+        "| Method | Task | Trials | " + " | ".join(causes) + " |",
+        "| --- | --- | --- |" + " --- |" * len(causes),
+    ]
+    for (method, task), counts in groups.items():
+        cells = " | ".join(str(counts[c]) for c in causes)
+        lines.append(f"| {method} | {task} | {sum(counts.values())} | {cells} |")
+    lines += [
+        "",
+        "### Per trial",
+        "",
+        "| File | Method | Task | Cause | Contact onset (s) | Positioning error (cm) "
+        "| Peak / required force (N) | Time to success (s) |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for d in rows:
+        f = d.features
+        lines.append(
+            f"| {d.path.name} | {d.method} | {d.task} | {d.cause} | {_num(f.onset)} "
+            f"| {_num(f.position_error, 100)} | {f.peak_force:.1f} / {f.requirement:.1f} "
+            f"| {_num(f.time_to_success)} |"
+        )
+    tolerances = ", ".join(
+        f"{t} {100 * rule_for(t).tolerance:.1f} cm ({rule_for(t).requirement})"
+        for t in dict.fromkeys(d.task for d in sorted(rows, key=_order))
+    )
+    lines += [
+        "",
+        "Analysis only, read from the recordings: the required force is each trial's hidden "
+        "parameter (`header.hidden`) and forces are the simulator's true contact force; no "
+        f"policy sees either. Contact: the task's contact flag or a true force above "
+        f"{CONTACT_N:g} N. Positioning error: horizontal distance of the executed tool point "
+        "from the visible target at first contact; tolerated (and the requirement used): "
+        f"{tolerances}.",
+        "",
+    ]
+    return "\n".join(lines)
+
+
+def run_diagnose(trials: list[str | Path], out: str | Path | None = None) -> str:
+    """Diagnose the trial files and folders (``*.mcap``; ``.partial`` files only when named),
+    return the Markdown and write it to ``out``, which must not exist (checked first)."""
+    if out is not None:
+        out = Path(out)
+        if out.exists():
+            raise OutputExistsError(out)
+        if not out.parent.is_dir():
+            raise ConfigError(f"--out {out}: no folder {out.parent}")
+    folders = [p for p in map(Path, trials) if p.is_dir()]
+    files = episode_files(list(trials), include_partial=False)
+    if not files:
+        raise ConfigError(f"no trial recordings (*.mcap) in {', '.join(map(str, folders))}")
+    text = render_diagnosis([diagnose_file(p) for p in files])
+    if out is not None:
+        write_text_atomic(out, text)
+    return text

@@ -1,0 +1,92 @@
+"""Results of closed-loop evaluation: per-trial outcomes, their counts, the JSON file.
+
+``vtb eval --json X.json`` keeps the trials done so far in ``X.json.partial`` (replaced
+atomically after every trial, each entry marked ``unfinished``); the finished file is written
+whole at the end and the partial one removed, so a crash or a kill keeps what ran and never
+leaves a file that looks complete.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+from adapter.atomic_file import write_json_atomic
+from teleop.errors import OutputExistsError
+
+PARTIAL_SUFFIX = ".partial"
+UNFINISHED = "unfinished"
+"""Key of a partial file's entries: ``{"trials_planned": N}``."""
+
+
+@dataclass(frozen=True)
+class TrialOutcome:
+    seed: int
+    strict: bool
+    loose: bool
+    duration: float
+    file: str
+
+
+@dataclass
+class EvalResult:
+    task: str
+    method: str
+    trials: int = 0
+    n_strict: int = 0
+    n_loose: int = 0
+    outcomes: list[TrialOutcome] = field(default_factory=list)
+
+    @property
+    def sr_strict(self) -> float:
+        return self.n_strict / self.trials if self.trials else 0.0
+
+    @property
+    def sr_loose(self) -> float:
+        return self.n_loose / self.trials if self.trials else 0.0
+
+    @property
+    def rho_sl(self) -> float | None:
+        """N_strict / N_loose, None when nothing reached the loose criterion."""
+        return self.n_strict / self.n_loose if self.n_loose else None
+
+    def to_dict(self) -> dict:
+        return {
+            "task": self.task,
+            "method": self.method,
+            "trials": self.trials,
+            "n_strict": self.n_strict,
+            "n_loose": self.n_loose,
+            "sr_strict": self.sr_strict,
+            "sr_loose": self.sr_loose,
+            "rho_sl": self.rho_sl,
+            "outcomes": [asdict(o) for o in self.outcomes],
+        }
+
+
+def result_of(task: str, method: str, outcomes: list[TrialOutcome]) -> EvalResult:
+    """The result of ``outcomes`` (any order), in seed order."""
+    result = EvalResult(task, method)
+    for outcome in sorted(outcomes, key=lambda o: o.seed):
+        result.outcomes.append(outcome)
+        result.trials += 1
+        result.n_strict += outcome.strict
+        result.n_loose += outcome.loose
+    return result
+
+
+def write_results(results: list[EvalResult], path: Path) -> None:
+    """One JSON entry per (task, method), written whole (a temporary file, then a rename)."""
+    if path.exists():
+        raise OutputExistsError(path)
+    write_json_atomic(path, [r.to_dict() for r in results])
+
+
+def partial_results_path(path: Path) -> Path:
+    return path.with_name(path.name + PARTIAL_SUFFIX)
+
+
+def write_partial_results(result: EvalResult, path: Path, planned: int) -> Path:
+    """The trials done so far, beside the final ``path``, marked unfinished."""
+    entry = {**result.to_dict(), UNFINISHED: {"trials_planned": planned}}
+    return write_json_atomic(partial_results_path(path), [entry])

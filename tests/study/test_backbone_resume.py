@@ -1,0 +1,52 @@
+"""The embedded backbone: a run interrupted by SIGTERM is kept, marked unfinished, refused by
+``vtb eval`` unless allowed, and ``--resume`` continues it from its step."""
+
+import json
+import os
+import signal
+
+import pytest
+
+from study.train_backbone import BackboneTrainConfig, read_summary, train_backbone
+from teleop.errors import Interrupted
+from vtb.cli import main
+
+TINY = dict(dim_model=32, heads=2, feedforward=64)
+
+
+def test_interrupted_backbone_is_kept_refused_and_resumed(exported, tmp_path, capsys) -> None:
+    out = tmp_path / "backbone"
+    first = train_backbone(exported, out, BackboneTrainConfig(steps=2, **TINY), progress=False)
+    assert first["finished"] and first["steps"] == 2
+
+    def terminate(line: str) -> None:  # the resume announces its step, then a SIGTERM comes
+        assert "resuming from step 2 of 500" in line
+        os.kill(os.getpid(), signal.SIGTERM)
+
+    with pytest.raises(Interrupted) as stop:
+        train_backbone(
+            exported,
+            out,
+            BackboneTrainConfig(steps=500, **TINY),
+            progress=False,
+            resume=True,
+            log=terminate,
+        )
+    assert stop.value.exit_code == 143 and "--resume" in str(stop.value)
+    summary = read_summary(out)
+    assert summary["finished"] is False and summary["steps"] == 2
+    assert summary["steps_planned"] == 500
+    assert not (tmp_path / "backbone.partial").exists()
+    args = ["eval", "--task", "pump_bottle", "--backbone", f"lerobot:{out}", "--trials", "1"]
+    args += ["--limit", "0.2", "--out", str(tmp_path / "t"), "--json", str(tmp_path / "e.json")]
+    capsys.readouterr()
+    assert main(args) == 2
+    assert "--allow-unfinished" in capsys.readouterr().err
+    assert not (tmp_path / "t").exists()
+    argv = ["train-backbone", str(exported), "--out", str(out), "--resume", "--steps", "4"]
+    assert main([*argv, "--quiet"]) == 0
+    assert "resuming from step 2 of 4" in capsys.readouterr().out
+    assert (
+        read_summary(out)["finished"]
+        and json.loads((out / "vtb_backbone.json").read_text())["steps"] == 4
+    )
