@@ -8,6 +8,7 @@ from pathlib import Path
 
 import torch
 
+from adapter.run_status import refuse_unfinished
 from adapter.train import TrainConfig, train_adapter
 from teleop.errors import ConfigError, InputFileError, require_output
 
@@ -51,8 +52,17 @@ def _cmd_train(args: argparse.Namespace) -> int:
         contact_weight=args.contact_weight,
         lr=args.lr,
     )
+    if args.init is not None and args.resume:
+        raise ConfigError("give --init or --resume, not both (a resumed run has its weights)")
+    if args.init is not None:
+        refuse_unfinished(args.init, "--init")
     metrics = train_adapter(
-        args.residuals, args.out, cfg, resume=args.resume, progress=not args.quiet
+        args.residuals,
+        args.out,
+        cfg,
+        resume=args.resume,
+        progress=not args.quiet,
+        init=args.init,
     )
     print(f"{args.out}: {json.dumps(metrics)}")
     return 0
@@ -65,8 +75,18 @@ def register(sub: argparse._SubParsersAction) -> None:
         description="Normalisation from the dataset statistics, contact samples weighted up, "
         "validation on held-out episodes, safetensors checkpoints with a JSON config.",
     )
-    p.add_argument("residuals", help="residual dataset made by vtb residuals")
+    p.add_argument(
+        "residuals",
+        nargs="+",
+        help="residual datasets made by vtb residuals (several: trained on as one, e.g. "
+        "demonstrations plus corrections; same backbone, target, space, horizon and window)",
+    )
     p.add_argument("--out", required=True, help="run folder (must not exist unless --resume)")
+    p.add_argument(
+        "--init",
+        help="a finished train-adapter run to start from (its weights, architecture and "
+        "normalisation)",
+    )
     p.add_argument(
         "--steps",
         type=int,

@@ -10,7 +10,7 @@ per-episode vector given to the model as one more input).
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -34,7 +34,8 @@ from adapter.interrupt_guard import InterruptGuard
 from adapter.model import ResidualAdapter, parameter_count
 from adapter.resume import check_same_residuals, resume_point
 from adapter.run_status import write_status
-from dataset.residual_store import ResidualDataset, check_residual_set
+from dataset.residual_store import ResidualDataset
+from dataset.residual_union import open_residual_sets
 from teleop.errors import (
     ConfigError,
     InputFileError,
@@ -123,8 +124,22 @@ def evaluate(
     return {"loss": total / VAL_BATCHES, "contact_rmse": math.sqrt(contact_se / max(contact_n, 1))}
 
 
+def _init_config(init: Path, dims: dict) -> AdapterConfig:
+    """The architecture of the ``--init`` run, which must have a checkpoint and the same
+    dimensions as the residual sets."""
+    config = adapter_config_of(init, load_run_config(init))
+    if latest_checkpoint(init) is None:
+        raise InputFileError(init, "--init: has no checkpoint yet")
+    for key, value in dims.items():
+        if config.to_dict().get(key) != value:
+            raise ConfigError(
+                f"--init {init}: {key} {config.to_dict().get(key)}, the residuals need {value}"
+            )
+    return config
+
+
 def train_adapter(
-    residuals: str | Path,
+    residuals: str | Path | Sequence[str | Path],
     run: str | Path,
     cfg: TrainConfig,
     adapter: AdapterConfig | None = None,
@@ -135,8 +150,15 @@ def train_adapter(
     conditioning: dict[int, np.ndarray] | None = None,
     run_info: dict | None = None,
     log: Callable[[str], None] = print,
+    init: str | Path | None = None,
 ) -> dict:
     """Train into ``run``; returns the last metrics. ``resume`` continues from its latest.
+
+    ``residuals`` may name several residual sets (demonstrations and corrections): they are
+    checked for compatibility and trained on as one (``dataset.residual_union``). ``init``
+    (a finished run) starts from its latest weights and its architecture; its normalisation
+    and residual bound come with the weights (they are buffers of the model), so the union's
+    statistics do not re-scale what it learned.
 
     ``model_factory`` builds the model from its config (the adapter by default);
     ``conditioning`` maps every episode index of the residual set to a fixed vector that each
@@ -145,8 +167,10 @@ def train_adapter(
     step it resumes from. SIGINT or SIGTERM saves a checkpoint of the steps done, marks the
     run unfinished and raises ``Interrupted``.
     """
-    residuals, run = Path(residuals), Path(run)
-    manifest, stats = check_residual_set(residuals)  # every episode file, before any work
+    roots = [residuals] if isinstance(residuals, str | Path) else list(residuals)
+    sets = open_residual_sets(roots)  # every episode file of every set, before any work
+    manifest, stats = sets.manifest, sets.stats
+    residuals, run = sets.roots[0] if len(sets.roots) == 1 else sets.roots, Path(run)
     if run.exists() and not resume:
         raise OutputExistsError(run)
     dims = {
@@ -165,6 +189,8 @@ def train_adapter(
         except (KeyError, TypeError) as exc:
             raise InputFileError(run / CONFIG, f"no training configuration ({exc})") from None
     else:
+        if init is not None:
+            adapter = _init_config(Path(init), dims)
         adapter = AdapterConfig(**{**(adapter or AdapterConfig()).to_dict(), **dims})
     torch.manual_seed(cfg.seed)
     train_eps, val_eps = split_episodes(
@@ -174,12 +200,14 @@ def train_adapter(
         missing = sorted(set(train_eps + val_eps) - set(conditioning))
         if missing:
             raise ConfigError(f"no conditioning for episodes {missing} of {residuals}")
-    train_data = ResidualDataset(residuals, train_eps)
-    val_data = ResidualDataset(residuals, val_eps) if val_eps else None
+    train_data = ResidualDataset(sets, train_eps)
+    val_data = ResidualDataset(sets, val_eps) if val_eps else None
     if len(train_data) == 0:
-        raise InputFileError(residuals, "has no training samples")
+        raise InputFileError(sets.roots[0], "has no training samples")
     model = model_factory(adapter)
     model.set_statistics(stats)
+    if init is not None and not resume:
+        load_weights(model, latest_checkpoint(Path(init)))  # checked by _init_config
     model.to(cfg.device)
     optimizer = torch.optim.AdamW(model.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
     start, metrics = 0, {}
@@ -200,7 +228,10 @@ def train_adapter(
                 {
                     "adapter": adapter.to_dict(),
                     "train": asdict(cfg),
-                    "residuals": str(residuals),
+                    "residuals": (
+                        str(residuals) if isinstance(residuals, Path) else list(map(str, residuals))
+                    ),
+                    **({"init": str(init)} if init is not None else {}),
                     "manifest": manifest,
                     "parameters": parameter_count(model),
                     "split": {"train": train_eps, "validation": val_eps},

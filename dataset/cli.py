@@ -39,6 +39,7 @@ def _cmd_residuals(args: argparse.Namespace) -> int:
         horizon=args.horizon,
         stride=args.stride,
         latency=args.latency,
+        passive_weight=args.passive_weight,
     )
     require_output("--out", args.out)  # before the backbone loads
     backbone = make_backbone(args.backbone)
@@ -108,6 +109,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--horizon", type=int, default=50, help="chunk length H")
     p.add_argument("--stride", type=int, default=1, help="frames between chunk starts")
     p.add_argument("--latency", type=int, default=0, help="frames of inference latency")
+    p.add_argument(
+        "--passive-weight",
+        type=float,
+        default=1.0,
+        help="correction exports: share of the frames the operator did not correct kept as "
+        "targets (0 = corrections only, 1 = all, the default); intervened frames always kept",
+    )
     p.add_argument("--repo-id", default="local/vtb")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_cmd_residuals)

@@ -19,11 +19,15 @@ from pathlib import Path
 from tqdm import tqdm
 
 from dataset.features import (
+    ACTION,
     CAMERAS,
     EFFORT,
     FPS,
+    INTERVENING,
+    POLICY_COMMAND,
     RECORDING_ID,
     ROBOT_TYPE,
+    SHARED_KEYS,
     STATE,
     WRENCH,
     EpisodeFrames,
@@ -79,6 +83,20 @@ def _frames(episode: RecordedEpisode, with_force: bool) -> EpisodeFrames:
     return EpisodeFrames(
         {**v, STATE: state_with_force(v[STATE], v[WRENCH], v[EFFORT])}, frames.task
     )
+
+
+def _shared_columns(frames: EpisodeFrames, features: set[str]) -> EpisodeFrames:
+    """Match the dataset's columns: a dataset created without the shared-control columns
+    drops them; one created with them gives an episode without them (a demonstration, the
+    operator driving alone) its action as the policy command and intervening 0."""
+    v = dict(frames.values)
+    if POLICY_COMMAND not in features:
+        for key in SHARED_KEYS:
+            v.pop(key, None)
+    elif POLICY_COMMAND not in v:
+        v[POLICY_COMMAND] = v[ACTION].copy()
+        v[INTERVENING] = v[ACTION][:, :1] * 0.0
+    return EpisodeFrames(v, frames.task)
 
 
 def _plan(files: list[Path], known: set[str], include_incomplete: bool, log) -> list[Path]:
@@ -162,7 +180,7 @@ def export(
             ds = LeRobotDataset.create(
                 repo_id,
                 FPS,
-                lerobot_features(*size, state_names),
+                lerobot_features(*size, state_names, shared=first.policy_command is not None),
                 root=tmp,
                 robot_type=ROBOT_TYPE,
                 use_videos=True,
@@ -177,7 +195,7 @@ def export(
             if _image_size(ep) != size:
                 skip(f"skip {path}: camera size {_image_size(ep)} differs from {size}")
                 continue
-            frames = _frames(ep, state_with_force)
+            frames = _shared_columns(_frames(ep, state_with_force), set(ds.meta.features))
             for i in range(len(ep)):
                 frame: dict = frames.frame(i)
                 for cam in CAMERAS:

@@ -29,6 +29,12 @@ EE_POSE = "observation.ee_pose"
 ACTION = "action"
 EE_POSE_DESIRED = "ee_pose_desired"
 CAPTURE_TIME = "capture_time"
+POLICY_COMMAND = "policy_command"
+"""Shared-control exports only: the policy's own command (8,), before the operator's
+correction (``action`` holds what the follower tracked)."""
+INTERVENING = "intervening"
+"""Shared-control exports only: (1,) float32, 1 while the operator corrected."""
+SHARED_KEYS = (POLICY_COMMAND, INTERVENING)
 RECORDING_ID = "recording_id"
 """Per-frame string: the source recording's episode id (``task_seed``). A data column survives
 lerobot's edit tools (delete, split, merge), which drop extra files in ``meta/``."""
@@ -45,10 +51,11 @@ def image_key(camera: str) -> str:
 
 
 def lerobot_features(
-    height: int, width: int, state_names: Sequence[str] = STATE_NAMES
+    height: int, width: int, state_names: Sequence[str] = STATE_NAMES, *, shared: bool = False
 ) -> dict[str, dict]:
     """The feature dict given to ``LeRobotDataset.create``; every numeric feature has names.
-    ``state_names`` lays out ``observation.state`` (``dataset.force_state``)."""
+    ``state_names`` lays out ``observation.state`` (``dataset.force_state``); ``shared`` adds
+    the shared-control columns ``policy_command`` and ``intervening``."""
 
     def vec(names: list[str]) -> dict:
         return {"dtype": "float32", "shape": (len(names),), "names": names}
@@ -74,6 +81,9 @@ def lerobot_features(
             RECORDING_ID: {"dtype": "string", "shape": (1,), "names": None},
         }
     )
+    if shared:
+        features[POLICY_COMMAND] = vec(STATE_NAMES)
+        features[INTERVENING] = vec(["intervening"])
     return features
 
 
@@ -113,6 +123,9 @@ def episode_frames(episode: RecordedEpisode) -> EpisodeFrames:
         EE_POSE_DESIRED: episode.pose_desired.astype(f32),
         CAPTURE_TIME: episode.time.reshape(-1, 1).astype(f32),
     }
+    if episode.policy_command is not None and episode.intervening is not None:
+        values[POLICY_COMMAND] = episode.policy_command.astype(f32)
+        values[INTERVENING] = episode.intervening.reshape(-1, 1).astype(f32)
     return EpisodeFrames(values, header.instruction)
 
 

@@ -25,6 +25,11 @@ class ResidualConfig:
     latency: int = 0
     """Frames of simulated backbone inference latency between observation and step 0."""
     contact: ContactDetector = field(default_factory=ContactDetector)
+    passive_weight: float = 1.0
+    """Correction episodes (an export with ``intervening``): the share of the frames the
+    operator did not correct that are kept as targets (seeded per episode); intervened frames
+    are always kept. 1 keeps all, 0 trains on the corrections alone (as CR-DAgger does).
+    Demonstrations (no ``intervening`` column) are never thinned."""
 
     def __post_init__(self) -> None:
         for name in ("window", "horizon", "stride"):
@@ -32,3 +37,5 @@ class ResidualConfig:
                 raise ConfigError(f"--{name} must be at least 1, got {getattr(self, name)}")
         if self.latency < 0:
             raise ConfigError(f"--latency must be at least 0, got {self.latency}")
+        if not 0.0 <= self.passive_weight <= 1.0:
+            raise ConfigError(f"--passive-weight must be in [0, 1], got {self.passive_weight}")

@@ -146,18 +146,36 @@ def check_residual_set(root: str | Path) -> tuple[dict, dict]:
     return manifest, stats
 
 
-class ResidualDataset(torch.utils.data.Dataset):
-    """Samples of a residual dataset; ``episodes`` selects a split by episode index."""
+@dataclass(frozen=True)
+class ResidualSets:
+    """Several residual sets read as one (``dataset.residual_union.open_residual_sets``)."""
 
-    def __init__(self, root: str | Path, episodes: list[int] | None = None) -> None:
-        self.root = Path(root)
-        self.manifest, self.stats = check_residual_set(self.root)
+    roots: tuple[Path, ...]
+    manifest: dict
+    """The first set's identity, with every set's source and the summed counts."""
+    stats: dict
+    """Recomputed over the episodes of all the sets."""
+    files: tuple[Path, ...]
+    """Episode file of each global episode index: the first set's, then the next's, ..."""
+
+
+class ResidualDataset(torch.utils.data.Dataset):
+    """Samples of a residual dataset (or of :class:`ResidualSets` as one); ``episodes``
+    selects a split by (global) episode index."""
+
+    def __init__(self, root: str | Path | ResidualSets, episodes: list[int] | None = None) -> None:
+        if isinstance(root, ResidualSets):
+            self.root = root.roots[0]
+            self.manifest, self.stats = root.manifest, root.stats
+            files = list(root.files)
+        else:
+            self.root = Path(root)
+            self.manifest, self.stats = check_residual_set(self.root)
+            count = int(self.manifest["counts"]["episodes"])
+            files = [self.root / "episodes" / f"{i:06d}.npz" for i in range(count)]
         self.window_size = int(self.manifest["config"]["window"])
-        count = int(self.manifest["counts"]["episodes"])
-        chosen = list(range(count)) if episodes is None else list(episodes)
-        self.episodes = {
-            i: ResidualEpisode.load(self.root / "episodes" / f"{i:06d}.npz") for i in chosen
-        }
+        chosen = list(range(len(files))) if episodes is None else list(episodes)
+        self.episodes = {i: ResidualEpisode.load(files[i]) for i in chosen}
         index = []
         for i, ep in self.episodes.items():
             c, k = np.nonzero(np.isfinite(ep.targets[..., 0]))

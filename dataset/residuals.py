@@ -21,7 +21,15 @@ from dataset.action_space import (
     pose_to_vector,
 )
 from dataset.backbone import Backbone
-from dataset.features import ACTION, EE_POSE, EE_POSE_DESIRED, EFFORT, STATE, WRENCH
+from dataset.features import (
+    ACTION,
+    EE_POSE,
+    EE_POSE_DESIRED,
+    EFFORT,
+    INTERVENING,
+    STATE,
+    WRENCH,
+)
 from dataset.force_state import PLAIN_STATE_NAMES, reads_force, state_layout, state_with_force
 from dataset.lerobot_root import open_dataset
 from dataset.residual_config import ResidualConfig
@@ -82,8 +90,10 @@ def build_episode(
     arrays: dict[str, np.ndarray],
     config: ResidualConfig,
     kinematics: ChunkKinematics | None,
+    keep: np.ndarray | None = None,
 ) -> ResidualEpisode:
-    """Chunks, targets and forces of one episode (see ``ResidualConfig`` for alignment)."""
+    """Chunks, targets and forces of one episode (see ``ResidualConfig`` for alignment).
+    ``keep`` (N,) bool: frames whose targets are used; the others are NaN (left out)."""
     n = len(observations)
     h = config.horizon
     home = kinematics.home if kinematics is not None else None
@@ -108,10 +118,26 @@ def build_episode(
         ok = frames < n
         f = frames[ok]
         targets[c, ok] = np.where(contact[f, None], target[f] - chunk[ok], 0.0)
+        if keep is not None:
+            targets[c, np.flatnonzero(ok)[~keep[f]]] = np.nan
     return ResidualEpisode(chunks, starts + config.latency, targets, forces, contact)
 
 
-def _stats(episodes: list[ResidualEpisode]) -> dict:
+PASSIVE_STREAM = 0xC0AA
+"""Seed key of the per-episode draw of the passive frames kept (``passive_weight``)."""
+
+
+def passive_keep(intervening: np.ndarray, weight: float, episode: int) -> np.ndarray | None:
+    """Frames kept of a correction episode: every intervened frame, and each passive frame
+    with probability ``weight`` (seeded by the episode index); None keeps all."""
+    if weight >= 1.0:
+        return None
+    rng = np.random.default_rng([episode, PASSIVE_STREAM])
+    return intervening | (rng.random(len(intervening)) < weight)
+
+
+def residual_stats(episodes: list[ResidualEpisode]) -> dict:
+    """The ``stats.json`` of a set of residual episodes."""
     chunks = np.concatenate([e.chunks.reshape(-1, e.chunks.shape[-1]) for e in episodes])
     forces = np.concatenate([e.forces for e in episodes])
     valid = np.concatenate([e.targets[np.isfinite(e.targets[..., 0])] for e in episodes])
@@ -171,6 +197,8 @@ def build_residuals(
         kinematics = ChunkKinematics(TASKS.create(tasks[0]).tool)
     tmp = out.with_name(f".{out.name}.tmp-{os.getpid()}")
     (tmp / "episodes").mkdir(parents=True)
+    shared = INTERVENING in ds.meta.features  # an export of correction episodes
+    intervened = 0
     try:
         episodes = []
         bounds = ds.meta.episodes
@@ -179,12 +207,17 @@ def build_residuals(
             start, stop = int(bounds[i]["dataset_from_index"]), int(bounds[i]["dataset_to_index"])
             arrays = _columns(ds, start, stop, ARRAY_KEYS)
             observations = _observations(ds, start, stop, backbone)
-            episode = build_episode(backbone, observations, arrays, config, kinematics)
+            keep = None
+            if shared:
+                flags = _columns(ds, start, stop, (INTERVENING,))[INTERVENING].reshape(-1) > 0.5
+                intervened += int(flags.sum())
+                keep = passive_keep(flags, config.passive_weight, i)
+            episode = build_episode(backbone, observations, arrays, config, kinematics, keep)
             episode.save(tmp / "episodes" / f"{i:06d}.npz")
             episodes.append(episode)
             bar.update(1)
         bar.close()
-        stats = _stats(episodes)
+        stats = residual_stats(episodes)
         manifest = {
             "backbone": backbone.id,
             "target": config.target.value,
@@ -200,6 +233,7 @@ def build_residuals(
                 "chunks": int(sum(len(e.chunks) for e in episodes)),
                 "samples": stats["samples"],
                 "contact_samples": stats["contact_samples"],
+                **({"intervened_frames": intervened} if shared else {}),
             },
             "action_names": JOINT_NAMES if config.space is Space.JOINT else CARTESIAN_NAMES,
             "force_names": (

@@ -96,19 +96,20 @@ def sample_messages(
             (Topic.LEADER_HAND_WRENCH, _wrench(t, leader.hand_wrench)),
         ]
     progress = sample.progress
-    out.append(
-        (
-            Topic.PROGRESS,
-            json.dumps(
-                {
-                    "phase": sample.phase,
-                    "contact": progress.contact,
-                    "loose": progress.loose,
-                    "strict": progress.strict,
-                    "cue": round(progress.phase_cue, 6),
-                    "sim_time": round(sample.time, 9),
-                }
-            ).encode(),
-        )
-    )
+    status = {
+        "phase": sample.phase,
+        "contact": progress.contact,
+        "loose": progress.loose,
+        "strict": progress.strict,
+        "cue": round(progress.phase_cue, 6),
+        "sim_time": round(sample.time, 9),
+    }
+    if sample.shared is not None:
+        shared = sample.shared
+        out += [
+            (Topic.POLICY_COMMAND, _joints(t, COMMAND_NAMES, shared.policy_command)),
+            (Topic.OPERATOR_CORRECTION, _joints(t, COMMAND_NAMES, shared.correction)),
+        ]
+        status["intervening"] = bool(shared.intervening)
+    out.append((Topic.PROGRESS, json.dumps(status).encode()))
     return out

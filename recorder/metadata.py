@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import json
 import platform
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from importlib import metadata as importlib_metadata
 from typing import Any
 
@@ -48,11 +48,16 @@ class EpisodeHeader:
     start_time_ns: int = 0
     """UTC ns at simulation time 0: every log time is this plus the simulation time (see
     :mod:`recorder.clock`); 0 in files recorded before the stamping existed."""
+    policy: dict[str, str] = field(default_factory=dict)
+    """The policy that drove (``backbone``: its id, ``adapter``: the run folder or empty,
+    ``correct``: "true" when the operator could intervene); empty for teleoperation."""
 
     def to_record(self) -> dict[str, str]:
         out = {k: v if isinstance(v, str) else json.dumps(v) for k, v in asdict(self).items()}
         out["seed"] = str(self.seed)
         out["start_time_ns"] = str(self.start_time_ns)
+        if not self.policy:
+            del out["policy"]  # teleoperation records stay as they were
         return out
 
     @staticmethod
@@ -68,6 +73,7 @@ class EpisodeHeader:
             versions=json.loads(data["versions"]),
             source=data.get("source", "teleop"),
             start_time_ns=int(data.get("start_time_ns", "0")),
+            policy=json.loads(data.get("policy", "{}")),
         )
 
 
@@ -85,9 +91,13 @@ class EpisodeOutcome:
     """The command source finished before the time limit."""
     reflex: str
     """Reason of the safety reflex, empty if it never tripped."""
+    interventions: int | None = None
+    """Shared control: how many times the operator stepped in; None otherwise."""
+    intervened_fraction: float | None = None
+    """Shared control: fraction of the samples during which the operator corrected."""
 
     def to_record(self) -> dict[str, str]:
-        return {
+        out = {
             "success_strict": json.dumps(self.success_strict),
             "success_loose": json.dumps(self.success_loose),
             "duration": repr(self.duration),
@@ -95,6 +105,10 @@ class EpisodeOutcome:
             "finished": json.dumps(self.finished),
             "reflex": self.reflex,
         }
+        if self.interventions is not None:
+            out["interventions"] = str(self.interventions)
+            out["intervened_fraction"] = repr(self.intervened_fraction)
+        return out
 
     @staticmethod
     def from_record(data: dict[str, str]) -> EpisodeOutcome:
@@ -105,4 +119,8 @@ class EpisodeOutcome:
             peak_force=float(data["peak_force"]),
             finished=json.loads(data["finished"]),
             reflex=data.get("reflex", ""),
+            interventions=int(data["interventions"]) if "interventions" in data else None,
+            intervened_fraction=(
+                float(data["intervened_fraction"]) if "intervened_fraction" in data else None
+            ),
         )

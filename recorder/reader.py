@@ -241,6 +241,13 @@ def read_episode(path: str | Path, *, images: bool = True) -> RecordedEpisode:
         fields["hand_wrench"] = _array(
             path, Topic.LEADER_HAND_WRENCH, _wrench_rows(rows(Topic.LEADER_HAND_WRENCH)), 6
         )
+    if by_topic.get(Topic.POLICY_COMMAND.value):  # shared control only
+        for key, topic in (
+            ("policy_command", Topic.POLICY_COMMAND),
+            ("correction", Topic.OPERATOR_CORRECTION),
+        ):
+            fields[key] = _array(path, topic, [list(m.position) for m in rows(topic)], 8)
+        fields["intervening"] = np.array([bool(p.get("intervening")) for p in progress])
     cameras: dict[str, list[bytes]] = {}
     if images:
         for topic, name in ((Topic.LEFT_IMAGE, "left"), (Topic.WRIST_IMAGE, "wrist")):

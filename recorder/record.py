@@ -13,7 +13,7 @@ from recorder.scene_frames import SceneFrames, scene_frames
 from recorder.writer import EpisodeWriter, partial_path
 from teleop.config import TeleopConfig
 from teleop.errors import ConfigError, OutputExistsError
-from teleop.sample import EpisodeResult
+from teleop.sample import EpisodeResult, Sample
 from teleop.session import Episode
 from teleop.tasks.registry import TASKS
 
@@ -38,9 +38,13 @@ class RecordedSummary:
 
 
 def header_for(
-    episode: Episode, source: str = "teleop", start_time_ns: int | None = None
+    episode: Episode,
+    source: str = "teleop",
+    start_time_ns: int | None = None,
+    policy: dict[str, str] | None = None,
 ) -> EpisodeHeader:
-    """The start metadata; ``start_time_ns`` defaults to :func:`recording_start_ns`."""
+    """The start metadata; ``start_time_ns`` defaults to :func:`recording_start_ns`;
+    ``policy`` describes a policy that drives (see :class:`EpisodeHeader`)."""
     return EpisodeHeader(
         episode_id=episode_id(episode.task.name, episode.seed),
         task=episode.task.name,
@@ -52,6 +56,7 @@ def header_for(
         versions=software_versions(),
         source=source,
         start_time_ns=recording_start_ns() if start_time_ns is None else start_time_ns,
+        policy=dict(policy or {}),
     )
 
 
@@ -67,7 +72,27 @@ def scene_of(episode: Episode) -> SceneFrames:
     )
 
 
-def outcome_of(result: EpisodeResult) -> EpisodeOutcome:
+class InterventionCount:
+    """Counts the operator's interventions and the samples it corrected, from the samples."""
+
+    def __init__(self) -> None:
+        self.samples = self.intervening = self.starts = 0
+        self.shared = False
+        self._was = False
+
+    def add(self, sample: Sample) -> None:
+        self.samples += 1
+        if sample.shared is None:
+            return
+        self.shared = True
+        now = bool(sample.shared.intervening)
+        self.intervening += now
+        self.starts += now and not self._was
+        self._was = now
+
+
+def outcome_of(result: EpisodeResult, count: InterventionCount | None = None) -> EpisodeOutcome:
+    shared = count is not None and count.shared
     return EpisodeOutcome(
         success_strict=result.success_strict,
         success_loose=result.success_loose,
@@ -75,6 +100,8 @@ def outcome_of(result: EpisodeResult) -> EpisodeOutcome:
         peak_force=result.peak_force,
         finished=result.finished,
         reflex=result.reflex.reason if result.reflex else "",
+        interventions=count.starts if shared else None,
+        intervened_fraction=count.intervening / max(count.samples, 1) if shared else None,
     )
 
 
@@ -85,12 +112,17 @@ def record_episode(
     source: str = "teleop",
     on_sample: Callable[[float], None] | None = None,
     stop_when_strict: bool = False,
+    policy: dict[str, str] | None = None,
 ) -> RecordedSummary:
-    """Run ``episode`` to its end, writing every sample; returns the finished file."""
-    with EpisodeWriter(path, header_for(episode, source), scene=scene_of(episode)) as writer:
+    """Run ``episode`` to its end, writing every sample; returns the finished file.
+    ``policy`` names the policy that drives (backbone id, adapter run) for the metadata."""
+    header = header_for(episode, source, policy=policy)
+    count = InterventionCount()
+    with EpisodeWriter(path, header, scene=scene_of(episode)) as writer:
         reflexed = False
         for sample in episode.samples(stop_when_strict=stop_when_strict):
             writer.write(sample)
+            count.add(sample)
             event = episode.follower.reflex.event
             if event is not None and not reflexed:
                 writer.event(event.time, "safety_reflex", event.reason)
@@ -98,7 +130,7 @@ def record_episode(
             if on_sample is not None:
                 on_sample(sample.time)
         assert episode.result is not None
-        final = writer.finish(outcome_of(episode.result))
+        final = writer.finish(outcome_of(episode.result, count))
         return RecordedSummary(final, episode.result, writer.bytes_written / 1e6)
 
 

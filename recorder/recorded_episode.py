@@ -66,6 +66,13 @@ class RecordedEpisode:
     """(N, 7) Nm."""
     hand_wrench: np.ndarray | None = None
     """(N, 6)."""
+    policy_command: np.ndarray | None = None
+    """(N, 8) the policy's own command (7 arm joints rad, gripper m), shared control only;
+    ``q_des``/``gripper_command`` hold what the follower tracked (policy + correction)."""
+    correction: np.ndarray | None = None
+    """(N, 8) the operator's delta through the leader (zero while passive)."""
+    intervening: np.ndarray | None = None
+    """(N,) bool, the operator was correcting."""
     images: dict[str, list[bytes]] = field(default_factory=dict)
     """JPEG bytes per camera (``left``, ``wrist``), one per sample."""
     events: list[RecordedEvent] = field(default_factory=list)

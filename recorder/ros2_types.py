@@ -95,6 +95,7 @@ PROGRESS_JSON_SCHEMA = (
     '{"type": "object", "properties": {"phase": {"type": "string"}, '
     '"contact": {"type": "boolean"}, "loose": {"type": "boolean"}, '
     '"strict": {"type": "boolean"}, "cue": {"type": "number"}, '
+    '"intervening": {"type": "boolean", "description": "shared control: the operator corrects"}, '
     '"sim_time": {"type": "number", "description": "s of simulation from the episode start"}}}'
 )
 EVENT_SCHEMA_NAME = "vtb/Event"
@@ -118,6 +119,8 @@ class Topic(StrEnum):
     LEADER_HAND_WRENCH = "/leader/hand_wrench"
     CONTACT_WRENCH = "/sim/contact_wrench"
     PROGRESS = "/task/progress"
+    POLICY_COMMAND = "/policy/command"
+    OPERATOR_CORRECTION = "/operator/correction"
     EVENTS = "/follower/events"
     ROBOT_DESCRIPTION = "/robot_description"
     TF_STATIC = "/tf_static"
@@ -153,6 +156,8 @@ TOPICS: tuple[TopicSpec, ...] = (
     TopicSpec(Topic.LEADER_HAND_WRENCH, Ros2Type.WRENCH_STAMPED, False),
     TopicSpec(Topic.CONTACT_WRENCH, Ros2Type.WRENCH_STAMPED, True),
     TopicSpec(Topic.PROGRESS, JSON_SCHEMA_NAME, True),
+    TopicSpec(Topic.POLICY_COMMAND, Ros2Type.JOINT_STATE, False),
+    TopicSpec(Topic.OPERATOR_CORRECTION, Ros2Type.JOINT_STATE, False),
     TopicSpec(Topic.EVENTS, EVENT_SCHEMA_NAME, False, per_sample=False),
     TopicSpec(Topic.ROBOT_DESCRIPTION, Ros2Type.STRING, False, per_sample=False, latched=True),
     TopicSpec(Topic.TF_STATIC, Ros2Type.TF_MESSAGE, False, per_sample=False, latched=True),
@@ -161,8 +166,11 @@ TOPICS: tuple[TopicSpec, ...] = (
     TopicSpec(Topic.WRIST_INFO, Ros2Type.CAMERA_INFO, False),
 )
 """Topics not ``required`` are absent from some files: the leader's when a policy drives, the
+policy command and operator correction outside shared control, the
 cameras' without rendering, and the robot description, transforms and camera infos in files
 recorded before they existed."""
+SHARED_CONTROL_TOPICS = frozenset({Topic.POLICY_COMMAND.value, Topic.OPERATOR_CORRECTION.value})
+"""Written only when a policy and the operator share control (``vtb record-policy``)."""
 SPEC_BY_TOPIC: dict[str, TopicSpec] = {spec.topic.value: spec for spec in TOPICS}
 
 BASE_FRAME = "panda_link0"

@@ -27,6 +27,7 @@ from dataset.residual_config import ResidualConfig
 from dataset.residuals import build_residuals
 from recorder.record import record_many, targets
 from recorder.writer import PARTIAL_SUFFIX
+from study.dagger import DaggerConfig, run_dagger
 from study.evaluate import EvalResult, TrialOutcome, evaluate
 from study.report import render_report
 from study.train_backbone import BackboneTrainConfig, read_summary, train_backbone
@@ -46,8 +47,13 @@ METHODS = (
     "privileged-residual",
     "expert-at-contact",
     "force-backbone",
+    "vt-bridge+corrections",
 )
-"""Evaluated per task in this order; the last three are the bounds and the tactile baseline."""
+"""Evaluated per task in this order; privileged-residual, expert-at-contact and force-backbone
+are the bounds and the tactile baseline. ``vt-bridge+corrections`` (the correction loop,
+``study.dagger``, from the vt-bridge adapter) is optional: not run unless asked for."""
+CORRECTIONS = "vt-bridge+corrections"
+DEFAULT_METHODS = tuple(m for m in METHODS if m != CORRECTIONS)
 
 
 @dataclass(frozen=True)
@@ -65,8 +71,12 @@ class StudyConfig:
     refiner_steps: int = 3000
     workers: int = 2
     trial_limit: float = 90.0
-    methods: tuple[str, ...] = METHODS
+    methods: tuple[str, ...] = DEFAULT_METHODS
     """Which of ``METHODS`` to train and evaluate."""
+    correction_rounds: int = 1
+    """Rounds of the correction loop (``vt-bridge+corrections``)."""
+    correction_episodes: int = 20
+    """Corrected rollouts per round."""
 
     def __post_init__(self) -> None:
         unknown = [m for m in self.methods if m not in METHODS]
@@ -82,6 +92,8 @@ class StudyConfig:
             ("--refiner-steps", self.refiner_steps),
             ("--workers", self.workers),
             ("--trial-limit", self.trial_limit),
+            ("--correction-rounds", self.correction_rounds),
+            ("--correction-episodes", self.correction_episodes),
         ):
             require_positive(flag, value)
 
@@ -129,7 +141,7 @@ def run_study(out: Path, cfg: StudyConfig, log=print) -> Path:
         chosen = set(cfg.methods)
         adapter_of = {Target.DESIRED: "vt-bridge", Target.EXECUTED: "vt-bridge-executed"}
         residual_users = {
-            Target.DESIRED: {"vt-bridge", "vla-touch-refiner", "privileged-residual"},
+            Target.DESIRED: {"vt-bridge", "vla-touch-refiner", "privileged-residual", CORRECTIONS},
             Target.EXECUTED: {"vt-bridge-executed"},
         }
         runs = {}
@@ -149,7 +161,10 @@ def run_study(out: Path, cfg: StudyConfig, log=print) -> Path:
                     log=log,
                 )
             run = base / f"adapter_{target.value}"
-            if adapter_of[target] in chosen and checkpoint_step(run) < cfg.adapter_steps:
+            wanted = adapter_of[target] in chosen or (
+                target is Target.DESIRED and CORRECTIONS in chosen  # the loop starts from it
+            )
+            if wanted and checkpoint_step(run) < cfg.adapter_steps:
                 log(f"[{task}] training the adapter ({target.value}, {cfg.adapter_steps} steps)")
                 train_adapter(
                     res,
@@ -193,6 +208,19 @@ def run_study(out: Path, cfg: StudyConfig, log=print) -> Path:
                 resume=force_dir.exists(),
                 log=log,
             )
+        corrected = None
+        if CORRECTIONS in chosen:
+            log(f"[{task}] correction loop ({cfg.correction_rounds} rounds)")
+            loop = DaggerConfig(
+                task,
+                runs[Target.DESIRED],
+                cfg.correction_rounds,
+                cfg.correction_episodes,
+                max_duration=cfg.trial_limit,
+                train=TrainConfig(steps=cfg.adapter_steps),
+            )
+            state = run_dagger(loop, backbone, base / "dagger", log=log)
+            corrected = Path(state["rounds"][-1]["adapter"])
         plans = {
             "backbone": {},
             "vt-bridge": {"adapter_run": runs.get(Target.DESIRED)},
@@ -201,6 +229,7 @@ def run_study(out: Path, cfg: StudyConfig, log=print) -> Path:
             "privileged-residual": {"privileged_run": privileged},
             "expert-at-contact": {"expert_at_contact": True},
             "force-backbone": {},
+            CORRECTIONS: {"adapter_run": corrected},
         }
         for method in (m for m in METHODS if m in chosen):
             path = base / f"eval_{method}.json"

@@ -10,6 +10,7 @@ from pathlib import Path
 from adapter.cli import check_run_output
 from adapter.train import TrainConfig
 from dataset.backbones.registry import make_backbone
+from study import corrections_cli
 from study.benchmark import METHODS, StudyConfig, run_study
 from study.diagnose import run_diagnose
 from study.eval_result import partial_results_path, write_partial_results, write_results
@@ -25,14 +26,6 @@ from teleop.errors import (
     require_seed,
 )
 from teleop.tasks.registry import TASKS
-
-
-def _output_folder(flag: str, path: str) -> Path:
-    """A folder that may exist (then it must be one) in an existing folder."""
-    out = require_output(flag, path, may_exist=True)
-    if out.exists() and not out.is_dir():
-        raise ConfigError(f"{flag} {out}: a file, not a folder")
-    return out
 
 
 def _cmd_train_backbone(args: argparse.Namespace) -> int:
@@ -68,7 +61,7 @@ def _cmd_eval(args: argparse.Namespace) -> int:
     partial = partial_results_path(json_path)
     if partial.exists() and not args.resume:
         raise OutputExistsError(partial)
-    out = _output_folder("--out", args.out)
+    out = require_output("--out", args.out, may_exist=True, folder=True)
     backbone = make_backbone(args.backbone)
     done = [0]
 
@@ -167,7 +160,7 @@ def _cmd_train_refiner(args: argparse.Namespace) -> int:
 def _cmd_benchmark(args: argparse.Namespace) -> int:
     for task in args.tasks:
         TASKS.create(task)
-    _output_folder("--out", args.out)
+    require_output("--out", args.out, may_exist=True, folder=True)
     cfg = StudyConfig(
         tasks=tuple(args.tasks),
         demos=args.demos,
@@ -178,6 +171,8 @@ def _cmd_benchmark(args: argparse.Namespace) -> int:
         workers=args.workers,
         trial_limit=args.trial_limit,
         methods=tuple(args.methods),
+        correction_rounds=args.correction_rounds,
+        correction_episodes=args.correction_episodes,
     )
     tables = run_study(Path(args.out), cfg)
     print(tables.read_text())
@@ -186,6 +181,7 @@ def _cmd_benchmark(args: argparse.Namespace) -> int:
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    corrections_cli.register(sub)  # record-policy, dagger
     p = sub.add_parser(
         "train-backbone",
         help="train the embedded default backbone (a small lerobot ACT, CPU)",
@@ -306,9 +302,21 @@ def register(sub: argparse._SubParsersAction) -> None:
         default=list(defaults.methods),
         choices=METHODS,
         metavar="METHOD",
-        help=f"methods to train and evaluate, of: {', '.join(METHODS)} (default all; "
-        "privileged-residual and expert-at-contact are bounds, privileged-residual reads "
-        "hidden parameters)",
+        help=f"methods to train and evaluate, of: {', '.join(METHODS)} (default all but "
+        "vt-bridge+corrections; privileged-residual and expert-at-contact are bounds, "
+        "privileged-residual reads hidden parameters)",
+    )
+    p.add_argument(
+        "--correction-rounds",
+        type=int,
+        default=defaults.correction_rounds,
+        help="rounds of the correction loop for vt-bridge+corrections (vtb dagger)",
+    )
+    p.add_argument(
+        "--correction-episodes",
+        type=int,
+        default=defaults.correction_episodes,
+        help="corrected rollouts per round for vt-bridge+corrections",
     )
     p.set_defaults(func=_cmd_benchmark)
     p = sub.add_parser("report", help="render the paper's two tables from eval JSON files")

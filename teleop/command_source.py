@@ -51,6 +51,21 @@ class LeaderState:
     """N, Nm (6,), the operator's hand on the leader's tool, base frame."""
 
 
+@dataclass(frozen=True)
+class SharedControlState:
+    """Shared control at one instant: what the policy commanded and what the operator added.
+
+    The follower's desired command is ``policy_command + correction`` (arm joints and gripper).
+    """
+
+    policy_command: np.ndarray
+    """(8,): the policy's own desired arm joints, rad (7), and gripper opening, m."""
+    correction: np.ndarray
+    """(8,): the operator's delta through the leader, same units; zero while passive."""
+    intervening: bool
+    """The operator is correcting (its hand pushes on the leader)."""
+
+
 class CommandSource(ABC):
     """Called once per control step; it may hold its output between its own updates."""
 
@@ -74,4 +89,8 @@ class CommandSource(ABC):
 
     def leader_state(self) -> LeaderState | None:
         """The leader's state where there is one (teleoperation)."""
+        return None
+
+    def shared_state(self) -> SharedControlState | None:
+        """Policy command and operator correction where a policy and an operator share control."""
         return None

@@ -114,8 +114,11 @@ def require_seed(flag: str, value: int) -> None:
         raise ConfigError(f"{flag} must be 0 or more, got {value}")
 
 
-def require_output(flag: str, path: str | Path, *, may_exist: bool = False) -> Path:
-    """An output path whose parent folder exists; it must not exist unless ``may_exist``."""
+def require_output(
+    flag: str, path: str | Path, *, may_exist: bool = False, folder: bool = False
+) -> Path:
+    """An output path whose parent folder exists; it must not exist unless ``may_exist``
+    (then, with ``folder``, it must be a folder)."""
     path = Path(path)
     parent = path.parent
     if not parent.exists():
@@ -124,4 +127,6 @@ def require_output(flag: str, path: str | Path, *, may_exist: bool = False) -> P
         raise ConfigError(f"{flag} {path}: {parent} is a file, not a folder")
     if path.exists() and not may_exist:
         raise OutputExistsError(path)
+    if folder and path.exists() and not path.is_dir():
+        raise ConfigError(f"{flag} {path}: a file, not a folder")
     return path

@@ -84,6 +84,27 @@ class Leader:
         jac = self.jacobian
         self._nullspace = np.eye(ARM_DOF) - jac.T @ np.linalg.pinv(jac, rcond=1e-3).T
 
+    def servo(self, q: np.ndarray, follower_tau_ext: np.ndarray) -> None:
+        """Shared control, passive hand: a stiff position servo puts the leader at ``q`` (7,)
+        rad (the policy's command) for this step; the reflected torque is computed as in
+        :meth:`step`, so the riding hand feels the contact. Velocity by finite difference."""
+        d = self.data
+        dt = self.model.opt.timestep
+        d.qvel[:ARM_DOF] = (np.asarray(q) - d.qpos[:ARM_DOF]) / dt
+        d.qpos[:ARM_DOF] = q
+        self.hand_wrench = np.zeros(6)
+        self.feedback_torque = -self.config.feedback_gain * follower_tau_ext
+        if self._steps % NULLSPACE_PERIOD == 0:
+            self._refresh_jacobian()
+        self._steps += 1
+        mujoco.mj_forward(self.model, d)
+
+    def ride(self, dq: np.ndarray) -> None:
+        """Carry the leader along by ``dq`` (7,) rad, the policy's change of command, before a
+        :meth:`step` in which the operator's hand pushes its correction on top."""
+        self.data.qpos[:ARM_DOF] += dq
+        self._home = self._home + dq  # the posture spring rides along, not against the policy
+
     def step(self, hand_wrench: np.ndarray, follower_tau_ext: np.ndarray) -> None:
         """Advance one step with the hand wrench (6,) and the follower's tau_ext_hat (7,)."""
         self.hand_wrench = hand_wrench

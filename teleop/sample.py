@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from teleop.command_source import LeaderState
+from teleop.command_source import LeaderState, SharedControlState
 from teleop.safety import ReflexEvent
 from teleop.tasks.base import TaskProgress, TaskVariation
 
@@ -54,6 +54,8 @@ class Sample:
     """What the command source is doing (operator phase)."""
     images: dict[str, np.ndarray] | None
     """RGB (H, W, 3) uint8 by camera name, or None without rendering."""
+    shared: SharedControlState | None = None
+    """Policy command and operator correction under shared control; None otherwise."""
 
 
 @dataclass(frozen=True)

@@ -115,6 +115,7 @@ class Episode:
             progress=self.progress,
             phase=self.source.phase,
             images=self.cameras.render(f.data) if self.cameras is not None else None,
+            shared=self.source.shared_state(),
         )
 
     def samples(

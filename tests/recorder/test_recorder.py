@@ -15,7 +15,7 @@ from mcap_ros2.decoder import DecoderFactory
 from recorder.reader import read_episode
 from recorder.record import targets
 from recorder.recover import recover
-from recorder.ros2_types import TOPICS, Topic
+from recorder.ros2_types import SHARED_CONTROL_TOPICS, TOPICS, Topic
 from recorder.verify import verify_file
 from recorder.writer import EpisodeWriter, partial_path
 from teleop.errors import InputFileError, OutputExistsError
@@ -150,7 +150,8 @@ def test_plain_mcap_reader_decodes_every_topic(recorded) -> None:
                 )
             seen.add(channel.topic)
         metadata = {m.name: m.metadata for m in reader.iter_metadata()}
-    assert seen == {s.topic.value for s in TOPICS if s.per_sample or s.latched}
+    expected = {s.topic.value for s in TOPICS if s.per_sample or s.latched}
+    assert seen == expected - SHARED_CONTROL_TOPICS  # teleoperation: no policy command
     assert metadata["episode"]["task"] == "pump_bottle"
     assert json.loads(metadata["episode"]["success_strict"]) in (True, False)
 

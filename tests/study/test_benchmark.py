@@ -1,6 +1,6 @@
 """The study end to end at a toy scale: every stage runs and the tables appear."""
 
-from study.benchmark import METHODS, StudyConfig, run_study
+from study.benchmark import DEFAULT_METHODS, METHODS, StudyConfig, run_study
 
 
 def test_tiny_study_writes_the_tables(tmp_path) -> None:
@@ -17,7 +17,7 @@ def test_tiny_study_writes_the_tables(tmp_path) -> None:
     lines: list[str] = []
     tables = run_study(tmp_path / "study", cfg, log=lines.append)
     text = tables.read_text()
-    assert METHODS == (
+    assert DEFAULT_METHODS == (
         "backbone",
         "vt-bridge",
         "vt-bridge-executed",
@@ -26,7 +26,8 @@ def test_tiny_study_writes_the_tables(tmp_path) -> None:
         "expert-at-contact",
         "force-backbone",
     )
-    for method in METHODS:
+    assert METHODS == (*DEFAULT_METHODS, "vt-bridge+corrections")  # optional: not by default
+    for method in DEFAULT_METHODS:
         assert f"| {method} |" in text
     assert (tmp_path / "study/flip_rocker_switch/residuals_desired/hidden.json").is_file()
     assert (tmp_path / "study/flip_rocker_switch/backbone_force/vtb_backbone.json").is_file()

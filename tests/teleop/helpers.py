@@ -7,6 +7,7 @@ import numpy as np
 from teleop.command_source import CommandSource, FollowerReadout, JointCommand
 from teleop.config import HOME_Q, TeleopConfig
 from teleop.follower import Follower
+from teleop.intervention import TriggerStyle
 from teleop.panda_model import ToolSpec
 from teleop.scene import scene_spec
 
@@ -78,3 +79,29 @@ def ik_step(follower: Follower, q: np.ndarray, goal: np.ndarray) -> np.ndarray:
         jac = follower.dynamics.tool_jacobian(full)[:, :7]
         q += jac.T @ np.linalg.solve(jac @ jac.T + 1e-6 * np.eye(6), err)
     return q
+
+
+class SwaySource(CommandSource):
+    """A stand-in policy: sways the first two joints about home, gripper fixed."""
+
+    def reset(self, follower: FollowerReadout) -> None:
+        pass
+
+    def step(self, follower: FollowerReadout, visible_cue: float) -> JointCommand:
+        q = np.asarray(HOME_Q, dtype=float).copy()
+        q[0] += 0.1 * np.sin(2.0 * follower.time)
+        q[1] += 0.05 * np.sin(3.0 * follower.time)
+        return JointCommand(q, 0.02)
+
+
+QUICK_STYLE = TriggerStyle(
+    stall_time=1.5,
+    press_time=2.0,
+    idle_time=0.3,
+    off_target=0.02,
+    near_height=0.03,
+    max_duration=30.0,
+    handback_time=0.3,
+    cooldown=1.0,
+)
+"""An impatient operator: steps in after 0.3 s without contact or progress."""

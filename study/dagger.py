@@ -1,0 +1,185 @@
+"""The correction loop (DAgger with a bilateral leader): record, export, residuals, retrain.
+
+Round r (``OUT/round_R/``) records N corrected rollouts of the current policy (the backbone
+with the adapter of round r-1, the given ``--adapter`` for round 1) into ``rollouts/``,
+exports them (failed ones too: a correction is data whether or not it rescued the trial) to
+``export/``, builds their residuals against the same backbone and with the same settings as
+the demonstrations' set (``residuals/``), and trains ``adapter/`` from the previous adapter's
+weights (``--init``) on the demonstrations' residuals plus every round's corrections so far.
+
+Each step of a round is skipped when its output is there and finished, so an interrupted
+loop resumes where it stopped: finished episodes are kept (an interrupted one is recorded
+again), the export and residual steps are atomic, the training resumes from its checkpoint.
+``OUT/dagger.json`` keeps the settings (a rerun with other settings is refused) and, per
+round, the operator's effort: interventions and the fraction of time intervened.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field, replace
+from pathlib import Path
+
+from adapter.atomic_file import write_json_atomic
+from adapter.checkpoint import load_run_config
+from adapter.run_status import refuse_unfinished, run_status
+from adapter.train import TrainConfig, train_adapter
+from dataset.action_space import Space, Target
+from dataset.backbone import Backbone
+from dataset.export import export
+from dataset.residual_config import ResidualConfig
+from dataset.residuals import build_residuals
+from recorder.reader import episode_files
+from study.record_policy import PolicyRecording, operator_effort, record_policy
+from teleop.config import CameraConfig
+from teleop.errors import ConfigError, InputFileError, require_positive, require_seed
+from teleop.tasks.registry import TASKS
+
+STATE_FILE = "dagger.json"
+
+
+@dataclass(frozen=True)
+class DaggerConfig:
+    """Settings of a correction loop; those that shape the data must not change on resume."""
+
+    task: str
+    adapter: Path
+    """The adapter trained on demonstrations (round 0)."""
+    rounds: int
+    episodes: int
+    """Corrected rollouts per round."""
+    seed: int = 100000
+    """Seed of round 1's first rollout; round r uses seed + (r - 1) * episodes onwards
+    (kept apart from the demonstrations' and the evaluation's seeds)."""
+    max_duration: float = 40.0
+    """s per rollout."""
+    passive_weight: float = 1.0
+    """See ``ResidualConfig.passive_weight``."""
+    train: TrainConfig = field(default_factory=TrainConfig)
+    camera: CameraConfig = field(default_factory=CameraConfig)
+
+    def identity(self, backbone: Backbone) -> dict:
+        """What a resumed loop must share with the one it continues (``rounds`` may grow)."""
+        return {
+            "task": self.task,
+            "backbone": backbone.id,
+            "adapter": str(self.adapter),
+            "episodes": self.episodes,
+            "seed": self.seed,
+            "max_duration": self.max_duration,
+            "passive_weight": self.passive_weight,
+            "steps": self.train.steps,
+            "camera": asdict(self.camera),
+        }
+
+
+def _demo_residuals(adapter: Path, backbone: Backbone) -> tuple[list[Path], ResidualConfig]:
+    """The residual sets the initial adapter was trained on, and their settings."""
+    config = load_run_config(adapter)
+    try:
+        given = config["residuals"]
+        manifest = config["manifest"]
+        c = manifest["config"]
+        settings = (Target(manifest["target"]), Space(manifest["space"]), c["window"], c["horizon"])
+        extra = (int(c.get("stride", 1)), int(c.get("latency", 0)))
+    except (KeyError, TypeError, ValueError) as exc:
+        raise InputFileError(adapter / "config.json", f"no residual settings ({exc})") from None
+    if manifest.get("backbone") != backbone.id:
+        raise ConfigError(
+            f"--adapter {adapter} was trained on residuals of {manifest.get('backbone')}, "
+            f"not of --backbone {backbone.id}"
+        )
+    roots = [Path(p) for p in ([given] if isinstance(given, str) else given)]
+    target, space, window, horizon = settings
+    residual = ResidualConfig(target, space, int(window), int(horizon), *extra)
+    return roots, residual
+
+
+def _check_state(out: Path, identity: dict) -> dict:
+    path = out / STATE_FILE
+    if not path.exists():
+        return {"settings": identity, "rounds": []}
+    try:
+        state = json.loads(path.read_text())
+        saved = state["settings"]
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        raise InputFileError(path, f"unreadable loop state ({exc})") from None
+    changed = sorted(k for k in identity if saved.get(k) != identity[k])
+    if changed:
+        raise ConfigError(f"{out}: a loop with other settings ({', '.join(changed)}) is there")
+    return state
+
+
+def run_dagger(
+    cfg: DaggerConfig,
+    backbone: Backbone,
+    out: Path,
+    *,
+    progress: bool = False,
+    log: Callable[[str], None] = print,
+) -> dict:
+    """Run (or resume) the loop into ``out``; returns the state written to ``dagger.json``."""
+    TASKS.create(cfg.task)
+    require_positive("--rounds", cfg.rounds)
+    require_positive("--episodes", cfg.episodes)
+    require_seed("--seed", cfg.seed)
+    ResidualConfig(passive_weight=cfg.passive_weight)  # checks the weight
+    refuse_unfinished(cfg.adapter, "--adapter")
+    demos, residual = _demo_residuals(cfg.adapter, backbone)
+    residual = replace(residual, passive_weight=cfg.passive_weight)
+    out.mkdir(parents=True, exist_ok=True)
+    state = _check_state(out, cfg.identity(backbone))
+    previous, corrections = cfg.adapter, []
+    quiet = (lambda line: None) if not progress else log
+    for r in range(1, cfg.rounds + 1):
+        folder = out / f"round_{r}"
+        folder.mkdir(exist_ok=True)
+        rollouts, root = folder / "rollouts", folder / "export"
+        res, run = folder / "residuals", folder / "adapter"
+        for stale in rollouts.glob("*.mcap.partial"):
+            log(f"{stale}: an interrupted rollout, recorded again")
+            stale.unlink()
+        job = PolicyRecording(
+            cfg.task, backbone, previous, True, cfg.max_duration, camera=cfg.camera
+        )
+        record_policy(
+            job,
+            cfg.episodes,
+            cfg.seed + (r - 1) * cfg.episodes,
+            rollouts,
+            skip_finished=True,
+        )
+        files = episode_files([rollouts], include_partial=False)
+        export(files, root, include_incomplete=True, log=quiet, progress=progress)
+        if not res.exists():
+            build_residuals(root, backbone, res, residual, progress=progress, log=quiet)
+        corrections.append(res)
+        if not (run.exists() and run_status(run).finished):
+            resume = (run / "config.json").is_file()
+            train_adapter(
+                [*demos, *corrections],
+                run,
+                cfg.train,
+                resume=resume,
+                progress=progress,
+                init=None if resume else previous,
+                run_info={"dagger_round": r},
+                log=log,
+            )
+        interventions, fraction = operator_effort(files)
+        row = {
+            "round": r,
+            "adapter": str(run),
+            "episodes": len(files),
+            "interventions": interventions,
+            "intervened_fraction": fraction,
+        }
+        state["rounds"] = [x for x in state["rounds"] if x["round"] != r] + [row]
+        write_json_atomic(out / STATE_FILE, state)
+        log(
+            f"round {r}: {len(files)} rollouts, {interventions} interventions, "
+            f"{100 * fraction:.0f}% of the time intervened -> {run}"
+        )
+        previous = run
+    return state

@@ -1,0 +1,134 @@
+"""Record policy rollouts under shared control: the policy drives, the operator may correct.
+
+``vtb record-policy`` lives in the study, not in the recorder: building a policy from a SPEC
+needs the adapter and the backbones, and the recorder (a lower layer) must not import them.
+The recorder's own pieces do the writing (``record_episode``, ``targets``); teleop's
+:mod:`teleop.shared_control` does the sharing. Each file holds ``/policy/command``,
+``/operator/correction``, ``intervening`` in ``/task/progress`` and, in its ``episode``
+metadata, the policy (backbone id, adapter run) and the operator's effort.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+from adapter.checkpoint import load_adapter, load_run_config
+from adapter.model import ResidualAdapter
+from adapter.policy import SlowFastPolicy
+from adapter.run_status import refuse_unfinished
+from dataset.action_space import Space
+from dataset.backbone import Backbone
+from recorder.reader import read_episode
+from recorder.record import RecordedSummary, record_episode, targets
+from study.train_backbone import refuse_unfinished_backbone
+from teleop.config import CameraConfig, TeleopConfig
+from teleop.errors import InputFileError, require_positive, require_seed
+from teleop.session import Episode, episode_rngs
+from teleop.shared_control import shared_control
+from teleop.tasks.registry import TASKS
+
+METHOD = "shared-control"
+"""The ``source`` of a shared-control recording."""
+
+
+@dataclass(frozen=True)
+class PolicyRecording:
+    """What a shared-control recording run needs, checked before any episode runs."""
+
+    task: str
+    backbone: Backbone
+    adapter_run: Path | None
+    """A finished train-adapter run, or None for the backbone alone."""
+    correct: bool
+    """The operator may intervene; False records plain rollouts (it only rides along)."""
+    max_duration: float = 40.0
+    """s per episode; an episode also ends at strict success or when the operator is done."""
+    camera: CameraConfig = CameraConfig()
+
+    def policy_info(self) -> dict[str, str]:
+        return {
+            "backbone": self.backbone.id,
+            "adapter": "" if self.adapter_run is None else str(self.adapter_run),
+            "correct": "true" if self.correct else "false",
+        }
+
+
+def adapter_space(run: Path) -> Space:
+    """The action space a residual run was trained in (its manifest)."""
+    try:
+        return Space(load_run_config(run)["manifest"]["space"])
+    except (KeyError, TypeError, ValueError) as exc:
+        raise InputFileError(run / "config.json", f"no residual space ({exc})") from None
+
+
+def record_policy(
+    job: PolicyRecording,
+    episodes: int,
+    seed: int,
+    out: Path,
+    *,
+    skip_finished: bool = False,
+    allow_unfinished: bool = False,
+    on_episode: Callable[[RecordedSummary], None] | None = None,
+) -> list[RecordedSummary]:
+    """Record ``episodes`` episodes (seeds seed, seed+1, ...) into ``out``; with
+    ``skip_finished`` those already recorded are kept (resuming). Bad input is refused first."""
+    task = TASKS.create(job.task)
+    require_positive("--episodes", episodes)
+    require_seed("--seed", seed)
+    require_positive("--limit", job.max_duration)
+    refuse_unfinished_backbone(job.backbone.id, allow_unfinished)
+    adapter: ResidualAdapter | None = None
+    space = Space.JOINT
+    if job.adapter_run is not None:
+        refuse_unfinished(job.adapter_run, "--adapter", allow_unfinished)
+        adapter = load_adapter(job.adapter_run)
+        space = adapter_space(job.adapter_run)
+    out.mkdir(parents=True, exist_ok=True)
+    config = TeleopConfig(max_duration=job.max_duration, camera=job.camera)
+    summaries = []
+    for s, path in targets(out, task.name, seed, episodes, skip_finished):
+
+        def factory(task_, visible, seed_):
+            policy = SlowFastPolicy(
+                job.backbone,
+                adapter,
+                tool=task_.tool,
+                visible=visible,
+                instruction=task_.instruction,
+                seed=seed_,
+                space=space,
+                name=METHOD,
+            )
+            operator_rng = episode_rngs(seed_)[1]  # the operator of this seed's demonstration
+            return shared_control(
+                policy, task_, visible, seed_, operator_rng, config, correct=job.correct
+            )
+
+        with Episode(task, s, config, source_factory=factory) as episode:
+            episode.source.cameras = (  # type: ignore[attr-defined]
+                (lambda ep=episode: ep.cameras.render(ep.follower.data))
+                if episode.cameras
+                else None
+            )
+            summary = record_episode(
+                episode, path, source=METHOD, stop_when_strict=True, policy=job.policy_info()
+            )
+        summaries.append(summary)
+        if on_episode is not None:
+            on_episode(summary)
+    return summaries
+
+
+def operator_effort(paths: list[Path]) -> tuple[int, float]:
+    """(interventions, mean fraction of time intervened) over shared-control recordings."""
+    count, fractions = 0, []
+    for path in paths:
+        outcome = read_episode(path, images=False).outcome
+        if outcome is None or outcome.interventions is None:
+            raise InputFileError(path, "not a finished shared-control recording")
+        count += outcome.interventions
+        fractions.append(outcome.intervened_fraction or 0.0)
+    return count, sum(fractions) / max(len(fractions), 1)
