@@ -49,9 +49,10 @@ class DaggerConfig:
     rounds: int
     episodes: int
     """Corrected rollouts per round."""
-    seed: int = 100000
-    """Seed of round 1's first rollout; round r uses seed + (r - 1) * episodes onwards
-    (kept apart from the demonstrations' and the evaluation's seeds)."""
+    seed: int = 50000
+    """Seed of round 1's first rollout; round r uses seed + (r - 1) * episodes onwards: apart
+    from the study's demonstration (1000 on) and evaluation (100000 on) seeds, so no
+    correction is made on a variation the evaluation tries."""
     max_duration: float = 40.0
     """s per rollout."""
     passive_weight: float = 1.0

@@ -31,6 +31,7 @@ def contact_blueprint(roots: list[str]) -> rrb.Blueprint:
             _series("joints q (rad)", roots, "joints/q"),
             _series("external joint torques (Nm)", roots, "joints/tau_ext"),
             _series("leader feedback torque (Nm)", roots, "leader/**"),
+            _series("policy command vs corrected (rad), intervening", roots, "shared/**"),
             rrb.TextDocumentView(name="metadata", origin=f"/{first}/metadata"),
         ),
     )

@@ -1,4 +1,5 @@
-"""Discrete markers of an episode: phase changes, contact on/off, loose and strict reached."""
+"""Discrete markers of an episode: phase changes, contact on/off, loose and strict reached,
+and under shared control the start and end of each intervention."""
 
 from __future__ import annotations
 
@@ -33,6 +34,11 @@ def episode_markers(episode: RecordedEpisode) -> list[Marker]:
             out.append(Marker(t, "loose criterion met", "WARN"))
         if episode.strict[i] and not episode.strict[i - 1]:
             out.append(Marker(t, "strict criterion met", "WARN"))
+        flags = episode.intervening
+        if flags is not None and flags[i] != flags[i - 1]:
+            out.append(
+                Marker(t, "operator intervenes" if flags[i] else "operator hands back", "WARN")
+            )
     for event in episode.events:
         out.append(Marker(event.time, f"{event.kind}: {event.reason}", "ERROR"))
     return sorted(out, key=lambda m: m.time)

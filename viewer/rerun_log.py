@@ -84,6 +84,11 @@ def log_episode(rec: rr.RecordingStream, episode: RecordedEpisode) -> str:
     scalars("gripper/command", episode.gripper_command)
     if episode.feedback_torque is not None:
         scalars("leader/feedback_torque", episode.feedback_torque)
+    if episode.policy_command is not None and episode.intervening is not None:
+        # Shared control: the policy's own command against what the follower tracked.
+        scalars("shared/policy_command", episode.policy_command[:, :7])
+        scalars("shared/corrected_command", episode.q_des)
+        scalars("shared/intervening", episode.intervening.astype(float))
     scalars("task/cue", episode.cue)
     scalars("task/contact", episode.contact.astype(float))
     for name, frames in episode.images.items():

@@ -21,6 +21,7 @@ from teleop.sample import Sample
 from teleop.session import Episode, episode_rngs
 from teleop.shared_control import SharedControl
 from tests.teleop.helpers import QUICK_STYLE, SwaySource
+from viewer.markers import episode_markers
 
 CONFIG = TeleopConfig(max_duration=1.5, camera=CameraConfig(width=64, height=48))
 POLICY = {"backbone": "sway", "adapter": "", "correct": "true"}
@@ -67,10 +68,21 @@ def test_policy_command_correction_and_intervening_round_trip(shared_recording) 
     assert out.intervened_fraction == pytest.approx(ep.intervening.mean())
 
 
+def test_the_viewer_marks_the_intervention_spans(shared_recording) -> None:
+    path, _ = shared_recording
+    ep = read_episode(path, images=False)
+    texts = [(m.time, m.text) for m in episode_markers(ep)]
+    starts = [t for t, text in texts if text == "operator intervenes"]
+    first = int(np.argmax(ep.intervening))
+    assert starts == [pytest.approx(float(ep.time[first]))]
+
+
 def test_teleop_recordings_have_no_shared_fields(recordings) -> None:
     ep = read_episode(recordings / "pump_bottle_000001.mcap", images=False)
     assert ep.policy_command is None and ep.intervening is None
-    assert ep.header.policy == {} and ep.outcome is None or ep.outcome.interventions is None
+    assert ep.header.policy == {}
+    assert ep.outcome is not None and ep.outcome.interventions is None
+    assert ep.outcome.intervened_fraction is None
 
 
 def test_export_adds_the_columns_for_shared_recordings_only(shared_recording, tmp_path) -> None:
