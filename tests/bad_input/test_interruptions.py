@@ -69,15 +69,17 @@ def test_unfinished_run_is_evaluated_only_when_allowed(fx, tmp_path, capsys) -> 
 def test_interrupted_eval_keeps_its_trials_and_resumes(tmp_path, capsys) -> None:
     out, path = tmp_path / "trials", tmp_path / "e.json"
     partial = tmp_path / "e.json.partial"
-    argv = ["eval", "--task", "flip_rocker_switch", "--backbone", "hold:50", "--trials", "3"]
-    argv += ["--seed", "920", "--limit", "0.3", "--out", str(out), "--json", str(path)]
+    # Enough trials and time after the first one that the signal lands mid-run on a fast,
+    # idle machine too (the watcher polls every 5 ms).
+    argv = ["eval", "--task", "flip_rocker_switch", "--backbone", "hold:50", "--trials", "5"]
+    argv += ["--seed", "920", "--limit", "2.0", "--out", str(out), "--json", str(path)]
     with signal_when(partial.exists, signal.SIGINT):
         rc = main(argv)
     line = _one_line(capsys.readouterr().err)
     assert rc == 130 and str(partial) in line and "--resume" in line
     assert not path.exists()  # nothing that looks complete
     kept = json.loads(partial.read_text())[0]
-    assert kept["unfinished"] == {"trials_planned": 3} and 1 <= kept["trials"] < 3
+    assert kept["unfinished"] == {"trials_planned": 5} and 1 <= kept["trials"] < 5
     assert main(["report", str(partial), "--out", str(tmp_path / "t.md")]) == 2
     assert "unfinished" in _one_line(capsys.readouterr().err)
     assert main(argv) == 2  # the partial results are not overwritten without --resume
@@ -85,7 +87,7 @@ def test_interrupted_eval_keeps_its_trials_and_resumes(tmp_path, capsys) -> None
     assert main([*argv, "--resume"]) == 0
     final = json.loads(path.read_text())
     assert not partial.exists() and not list(out.glob("*.partial"))
-    assert [o["seed"] for o in final[0]["outcomes"]] == [920, 921, 922]
+    assert [o["seed"] for o in final[0]["outcomes"]] == [920, 921, 922, 923, 924]
     assert final[0]["outcomes"][: kept["trials"]] == kept["outcomes"]
     assert set(final[0]) == set(kept) - {"unfinished"}
 
