@@ -73,10 +73,22 @@ def test_interrupted_eval_keeps_its_trials_and_resumes(tmp_path, capsys) -> None
     # idle machine too (the watcher polls every 5 ms).
     argv = ["eval", "--task", "flip_rocker_switch", "--backbone", "hold:50", "--trials", "5"]
     argv += ["--seed", "920", "--limit", "2.0", "--out", str(out), "--json", str(path)]
-    with signal_when(partial.exists, signal.SIGINT):
-        rc = main(argv)
-    line = _one_line(capsys.readouterr().err)
-    assert rc == 130 and str(partial) in line and "--resume" in line
+    # Its own process: inside the test session the interruption raced the run and was lost.
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "vtb.cli", *argv],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        while not partial.exists() and proc.poll() is None:
+            time.sleep(0.005)
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=120)
+    finally:
+        proc.kill()
+    line = _one_line(err)
+    assert proc.returncode == 130 and str(partial) in line and "--resume" in line
     assert not path.exists()  # nothing that looks complete
     kept = json.loads(partial.read_text())[0]
     assert kept["unfinished"] == {"trials_planned": 5} and 1 <= kept["trials"] < 5
