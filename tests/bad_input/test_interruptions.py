@@ -68,10 +68,10 @@ def test_unfinished_run_is_evaluated_only_when_allowed(fx, tmp_path, capsys) -> 
     assert json.loads((tmp_path / "e.json").read_text())[0]["trials"] == 1
 
 
-@pytest.mark.xfail(
-    reason="known race: in the full suite the SIGINT misses the run (passes alone); open",
-    strict=False,
-)
+def _default_sigint() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def test_interrupted_eval_keeps_its_trials_and_resumes(tmp_path, capsys) -> None:
     out, path = tmp_path / "trials", tmp_path / "e.json"
     partial = tmp_path / "e.json.partial"
@@ -79,12 +79,14 @@ def test_interrupted_eval_keeps_its_trials_and_resumes(tmp_path, capsys) -> None
     # idle machine too (the watcher polls every 5 ms).
     argv = ["eval", "--task", "flip_rocker_switch", "--backbone", "hold:50", "--trials", "5"]
     argv += ["--seed", "920", "--limit", "2.0", "--out", str(out), "--json", str(path)]
-    # Its own process: inside the test session the interruption raced the run and was lost.
+    # A suite started in the background by a non-interactive shell inherits SIGINT ignored
+    # (POSIX), and so would the child: give it Ctrl-C's default, as a terminal would.
     proc = subprocess.Popen(
         [sys.executable, "-m", "vtb.cli", *argv],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        preexec_fn=_default_sigint,
     )
     try:
         while not partial.exists() and proc.poll() is None:
