@@ -10,8 +10,6 @@ import subprocess
 import sys
 import time
 
-import pytest
-
 from adapter.checkpoint import latest_checkpoint, load_adapter
 from adapter.run_status import run_status
 from tests.bad_input.refusal import signal_when
