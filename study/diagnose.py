@@ -1,7 +1,8 @@
 """``vtb diagnose``: why each recorded trial failed, as Markdown tables.
 
 Each trial (an MCAP from ``vtb eval``, or a demonstration) is classified as success (strict),
-missed (the tool's positioning error at first contact is beyond what the task tolerates),
+missed (it never engaged its object, and the tool's positioning error at first contact or at
+its hardest push is beyond what the task tolerates),
 under-force (it touched, and its peak force stayed below the hidden requirement), over-force
 (the safety reflex tripped, or the peak was far beyond the requirement), timeout (it ran to the
 time limit with none of these) or other. The analysis reads the hidden parameters from each
@@ -35,14 +36,17 @@ class Cause(StrEnum):
 
 def classify(f: TrialFeatures, rule: TaskRule) -> Cause:
     """The cause of one trial's outcome. Order matters: a trial stopped by the reflex is
-    over-force wherever it touched; a miss explains the force that followed it."""
+    over-force wherever it touched; a miss explains the force that followed it. A trial that
+    engaged its object (loose) did not miss it, wherever it first touched: a compliant tool
+    that lands off the opening can still slide in."""
     if f.time_to_success is not None:
         return Cause.SUCCESS
     if f.reflex:
         return Cause.OVER_FORCE
     if f.onset is None:  # never touched anything
         return Cause.TIMEOUT if f.timed_out else Cause.OTHER
-    if f.position_error is not None and f.position_error > rule.tolerance:
+    off = [e for e in (f.position_error, f.peak_position_error) if e is not None]
+    if not f.engaged and any(e > rule.tolerance for e in off):
         return Cause.MISSED
     if f.peak_force > rule.over_force_ratio * f.requirement:
         return Cause.OVER_FORCE
@@ -103,15 +107,18 @@ def render_diagnosis(rows: list[TrialDiagnosis]) -> str:
         "",
         "### Per trial",
         "",
-        "| File | Method | Task | Cause | Contact onset (s) | Positioning error (cm) "
-        "| Peak / required force (N) | Time to success (s) |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- |",
+        "| File | Method | Task | Cause | Engaged | Contact onset (s) "
+        "| Positioning error at contact / at peak (cm) | Peak / required force (N) "
+        "| Time to success (s) |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for d in rows:
         f = d.features
         lines.append(
-            f"| {d.path.name} | {d.method} | {d.task} | {d.cause} | {_num(f.onset)} "
-            f"| {_num(f.position_error, 100)} | {f.peak_force:.1f} / {f.requirement:.1f} "
+            f"| {d.path.name} | {d.method} | {d.task} | {d.cause} "
+            f"| {'yes' if f.engaged else 'no'} | {_num(f.onset)} "
+            f"| {_num(f.position_error, 100)} / {_num(f.peak_position_error, 100)} "
+            f"| {f.peak_force:.1f} / {f.requirement:.1f} "
             f"| {_num(f.time_to_success)} |"
         )
     tolerances = ", ".join(
@@ -123,8 +130,10 @@ def render_diagnosis(rows: list[TrialDiagnosis]) -> str:
         "Analysis only, read from the recordings: the required force is each trial's hidden "
         "parameter (`header.hidden`) and forces are the simulator's true contact force; no "
         f"policy sees either. Contact: the task's contact flag or a true force above "
-        f"{CONTACT_N:g} N. Positioning error: horizontal distance of the executed tool point "
-        "from the visible target at first contact; tolerated (and the requirement used): "
+        f"{CONTACT_N:g} N. Engaged: the task's loose criterion held at some time. Positioning "
+        "error: horizontal distance of the executed tool point from the visible target at "
+        "first contact and at the peak push; a trial that never engaged is missed when either "
+        "exceeds the tolerance (and the requirement used): "
         f"{tolerances}.",
         "",
     ]

@@ -30,6 +30,11 @@ class TrialFeatures:
     exceeds CONTACT_N; None if the tool never touched anything."""
     position_error: float | None
     """m, horizontal distance of the executed tool point from the rule's aim point at onset."""
+    peak_position_error: float | None
+    """m, the same distance at the largest pushing force; None if the tool never pushed."""
+    engaged: bool
+    """The task's loose criterion held at some time (the plug partly in, the head partly
+    pressed, ...): the tool engaged its object, so its position did not stop it."""
     peak_force: float
     """N, the largest true pushing force (along -z, Franka sign), 0 if it never pushed."""
     requirement: float
@@ -61,12 +66,20 @@ def trial_features(ep: RecordedEpisode, rule: TaskRule) -> TrialFeatures:
         k = int(first[0])
         onset = float(ep.time[k])
         error = float(np.linalg.norm(ep.pose_executed[k, :2] - rule.aim(visible)))
+    push = -force[:, 2]
+    peak = float(max(0.0, push.max(initial=0.0)))
+    at_peak = None
+    if peak > 0.0:
+        k = int(np.argmax(push))
+        at_peak = float(np.linalg.norm(ep.pose_executed[k, :2] - rule.aim(visible)))
     strict = np.flatnonzero(ep.strict)
     outcome = ep.outcome
     return TrialFeatures(
         onset=onset,
         position_error=error,
-        peak_force=float(max(0.0, (-force[:, 2]).max(initial=0.0))),
+        peak_position_error=at_peak,
+        engaged=bool(ep.loose.any()),
+        peak_force=peak,
         requirement=float(hidden[rule.requirement]),
         time_to_success=float(ep.time[strict[0]]) if len(strict) else None,
         reflex=bool(outcome is not None and outcome.reflex)

@@ -56,12 +56,15 @@ def test_diagnose_classifies_real_trials(trials, capsys) -> None:
     success, cut = rows["pump_bottle_000005.mcap"], rows["pump_bottle_000006.mcap"]
     (hold,) = (r for name, r in rows.items() if name.endswith("_backbone.mcap"))
     assert success[1:4] == ["teleop", "pump_bottle", "success"]
-    assert float(success[7]) > float(success[4]) > 0  # success comes after contact
-    assert float(success[5]) < 100 * rule_for("pump_bottle").tolerance
-    assert cut[3] == "under-force" and cut[7] == "-"
-    peak, required = map(float, cut[6].split(" / "))
+    assert success[4] == "yes"  # a success engaged its object
+    assert float(success[8]) > float(success[5]) > 0  # success comes after contact
+    at_contact, at_peak = map(float, success[6].split(" / "))
+    assert max(at_contact, at_peak) < 100 * rule_for("pump_bottle").tolerance
+    assert cut[3] == "under-force" and cut[8] == "-"
+    peak, required = map(float, cut[7].split(" / "))
     assert peak < required
-    assert hold[1:4] == ["backbone", "pump_bottle", "timeout"] and hold[4] == "-"
+    assert hold[1:4] == ["backbone", "pump_bottle", "timeout"] and hold[5] == "-"
+    assert hold[4] == "no" and hold[6] == "- / -"  # never touched, never pushed
     assert "| teleop | pump_bottle | 2 | 1 | 0 | 1 | 0 | 0 | 0 |" in text
     assert "| backbone | pump_bottle | 1 | 0 | 0 | 0 | 0 | 1 | 0 |" in text
     assert "hidden" in text  # it says where the requirement came from
@@ -87,6 +90,8 @@ def test_diagnose_refuses_before_reading(trials, tmp_path, capsys) -> None:
 TOUCHED = TrialFeatures(
     onset=4.0,
     position_error=0.005,
+    peak_position_error=0.005,
+    engaged=False,
     peak_force=30.0,
     requirement=40.0,
     time_to_success=None,
@@ -100,6 +105,8 @@ TOUCHED = TrialFeatures(
     [
         (dict(time_to_success=9.0, peak_force=41.0), Cause.SUCCESS),
         (dict(position_error=0.05), Cause.MISSED),
+        (dict(peak_position_error=0.05), Cause.MISSED),  # slid off before its hardest push
+        (dict(position_error=0.05, engaged=True), Cause.UNDER_FORCE),  # landed off, slid in
         (dict(), Cause.UNDER_FORCE),
         (dict(reflex=True, peak_force=95.0), Cause.OVER_FORCE),
         (dict(reflex=True, position_error=0.05), Cause.OVER_FORCE),  # stopped by the reflex
