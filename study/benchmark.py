@@ -25,6 +25,7 @@ from dataset.backbones.registry import make_backbone
 from dataset.export import export
 from dataset.residual_config import ResidualConfig
 from dataset.residuals import build_residuals
+from recorder.executor import Executor
 from recorder.record import record_many, targets
 from recorder.writer import PARTIAL_SUFFIX
 from study.dagger import DaggerConfig, run_dagger
@@ -54,6 +55,11 @@ are the bounds and the tactile baseline. ``vt-bridge+corrections`` (the correcti
 ``study.dagger``, from the vt-bridge adapter) is optional: not run unless asked for."""
 CORRECTIONS = "vt-bridge+corrections"
 DEFAULT_METHODS = tuple(m for m in METHODS if m != CORRECTIONS)
+
+
+def correction_method(round_: int) -> str:
+    """The study's name for the adapter after ``round_`` rounds of corrections."""
+    return f"{CORRECTIONS}-r{round_}"
 
 
 @dataclass(frozen=True)
@@ -96,9 +102,19 @@ class StudyConfig:
             ("--correction-episodes", self.correction_episodes),
         ):
             require_positive(flag, value)
+        last = DaggerConfig.seed + self.correction_rounds * self.correction_episodes
+        if CORRECTIONS in self.methods and last > EVAL_SEED:
+            raise ConfigError(
+                f"--correction-rounds {self.correction_rounds} x --correction-episodes "
+                f"{self.correction_episodes}: rollout seeds would reach the evaluation seeds "
+                f"({EVAL_SEED} on)"
+            )
 
 
-def run_study(out: Path, cfg: StudyConfig, log=print) -> Path:
+def run_study(out: Path, cfg: StudyConfig, log=print, executor: Executor | None = None) -> Path:
+    """Run the study into ``out``. ``executor`` (default: local processes, ``cfg.workers``)
+    runs the recordings and the trials; on a Ray cluster with a GPU the adapters train there
+    (the other trainers are CPU-only and run here)."""
     out.mkdir(parents=True, exist_ok=True)
     results: list[EvalResult] = []
     for task in cfg.tasks:
@@ -120,6 +136,7 @@ def run_study(out: Path, cfg: StudyConfig, log=print) -> Path:
                 lambda s: None,
                 lambda dt: None,
                 skip_finished=True,
+                executor=executor,
             )
         lerobot = base / "lerobot"
         if not lerobot.exists():
@@ -166,14 +183,10 @@ def run_study(out: Path, cfg: StudyConfig, log=print) -> Path:
             )
             if wanted and checkpoint_step(run) < cfg.adapter_steps:
                 log(f"[{task}] training the adapter ({target.value}, {cfg.adapter_steps} steps)")
-                train_adapter(
-                    res,
-                    run,
-                    TrainConfig(steps=cfg.adapter_steps),
-                    resume=(run / "config.json").exists(),
-                    progress=False,
-                    log=log,
-                )
+                if executor is not None and executor.has_gpus():  # a GPU node of the cluster
+                    executor.run(_train_adapter_stage, res, run, cfg.adapter_steps, "cuda", gpus=1)
+                else:
+                    _train_adapter_stage(res, run, cfg.adapter_steps, "cpu", log)
             runs[target] = run
         refiner = base / "refiner"
         if "vla-touch-refiner" in chosen and checkpoint_step(refiner) < cfg.refiner_steps:
@@ -208,7 +221,6 @@ def run_study(out: Path, cfg: StudyConfig, log=print) -> Path:
                 resume=force_dir.exists(),
                 log=log,
             )
-        corrected = None
         if CORRECTIONS in chosen:
             log(f"[{task}] correction loop ({cfg.correction_rounds} rounds)")
             loop = DaggerConfig(
@@ -220,7 +232,6 @@ def run_study(out: Path, cfg: StudyConfig, log=print) -> Path:
                 train=TrainConfig(steps=cfg.adapter_steps),
             )
             state = run_dagger(loop, backbone, base / "dagger", log=log)
-            corrected = Path(state["rounds"][-1]["adapter"])
         plans = {
             "backbone": {},
             "vt-bridge": {"adapter_run": runs.get(Target.DESIRED)},
@@ -229,9 +240,15 @@ def run_study(out: Path, cfg: StudyConfig, log=print) -> Path:
             "privileged-residual": {"privileged_run": privileged},
             "expert-at-contact": {"expert_at_contact": True},
             "force-backbone": {},
-            CORRECTIONS: {"adapter_run": corrected},
         }
-        for method in (m for m in METHODS if m in chosen):
+        evaluations = [(m, plans[m]) for m in METHODS if m in chosen and m != CORRECTIONS]
+        if CORRECTIONS in chosen:  # every round's adapter, each its own entry
+            evaluations += [
+                (correction_method(row["round"]), {"adapter_run": Path(row["adapter"])})
+                for row in sorted(state["rounds"], key=lambda row: row["round"])
+                if row["round"] <= cfg.correction_rounds
+            ]
+        for method, plan in evaluations:
             path = base / f"eval_{method}.json"
             if path.exists():
                 results.append(_load(path, task, method))
@@ -250,7 +267,8 @@ def run_study(out: Path, cfg: StudyConfig, log=print) -> Path:
                 max_duration=cfg.trial_limit,
                 workers=cfg.workers,
                 resume=True,
-                **{"adapter_run": None, **plans[method]},
+                executor=executor,
+                **{"adapter_run": None, **plan},
             )
             write_json_atomic(path, [result.to_dict()])
             results.append(result)
@@ -261,6 +279,13 @@ def run_study(out: Path, cfg: StudyConfig, log=print) -> Path:
     tables = out / "tables.md"
     write_text_atomic(tables, render_report([r.to_dict() for r in results]))
     return tables
+
+
+def _train_adapter_stage(res: Path, run: Path, steps: int, device: str, log=print) -> None:
+    """Train (or continue: a retried Ray task resumes from the latest checkpoint) an adapter."""
+    resume = (run / "config.json").exists()
+    cfg = TrainConfig(steps=steps, device=device)
+    train_adapter(res, run, cfg, resume=resume, progress=False, log=log)
 
 
 def _backbone_steps(folder: Path) -> float:

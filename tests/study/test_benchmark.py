@@ -1,6 +1,18 @@
 """The study end to end at a toy scale: every stage runs and the tables appear."""
 
-from study.benchmark import DEFAULT_METHODS, METHODS, StudyConfig, run_study
+from dataclasses import replace
+
+import pytest
+
+from study.benchmark import (
+    CORRECTIONS,
+    DEFAULT_METHODS,
+    METHODS,
+    StudyConfig,
+    correction_method,
+    run_study,
+)
+from teleop.errors import ConfigError
 
 
 def test_tiny_study_writes_the_tables(tmp_path) -> None:
@@ -34,3 +46,15 @@ def test_tiny_study_writes_the_tables(tmp_path) -> None:
     assert "flip_rocker_switch" in text
     again = run_study(tmp_path / "study", cfg, log=lines.append)  # resumes: nothing to redo
     assert again.read_text() == text
+    # The correction loop from the same study: every round's adapter is its own entry.
+    loop = replace(cfg, methods=("vt-bridge", CORRECTIONS), correction_rounds=2)
+    text = run_study(tmp_path / "study", replace(loop, correction_episodes=1)).read_text()
+    for method in ("vt-bridge", correction_method(1), correction_method(2)):
+        assert f"| {method} |" in text
+    assert "| backbone |" not in text  # only what was asked
+
+
+def test_correction_rollouts_stay_off_the_evaluation_seeds() -> None:
+    with pytest.raises(ConfigError, match="evaluation seeds"):
+        StudyConfig(methods=(CORRECTIONS,), correction_rounds=3, correction_episodes=20000)
+    StudyConfig(methods=(CORRECTIONS,), correction_rounds=3, correction_episodes=20)
