@@ -10,6 +10,7 @@ import torch
 
 from adapter.run_status import refuse_unfinished
 from adapter.train import TrainConfig, train_adapter
+from dataset.torch_threads import use_torch_threads
 from teleop.errors import ConfigError, InputFileError, require_output
 
 
@@ -44,6 +45,7 @@ def check_run_output(out: str, resume: bool) -> None:
 def _cmd_train(args: argparse.Namespace) -> int:
     defaults = TrainConfig()
     check_run_output(args.out, args.resume)
+    use_torch_threads()
     cfg = TrainConfig(
         steps=args.steps,
         chunks_per_batch=batch_chunks(args.batch_size, defaults.steps_per_chunk),

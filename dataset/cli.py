@@ -6,14 +6,17 @@ import argparse
 import sys
 
 from dataset.action_space import Space, Target
-from dataset.backbones.registry import BACKBONE_KINDS, make_backbone
+from dataset.backbones.registry import BACKBONE_KINDS, backbone_factory
 from dataset.export import CODECS, export
+from dataset.lerobot_root import require_dataset
 from dataset.residual_config import ResidualConfig
 from dataset.residuals import build_residuals
+from dataset.torch_threads import use_torch_threads
 from teleop.errors import require_output
 
 
 def _cmd_export(args: argparse.Namespace) -> int:
+    require_output("--out", args.out, may_exist=True, folder=True)
     report = export(
         args.inputs,
         args.out,
@@ -23,7 +26,10 @@ def _cmd_export(args: argparse.Namespace) -> int:
         state_with_force=args.state_with_force,
         log=lambda line: print(line, file=sys.stderr),
         progress=not args.quiet,
+        quiet=args.quiet,
     )
+    if args.quiet:
+        return 0
     print(
         f"{report.root}: added {len(report.added)} episodes ({report.frames} frames), "
         f"skipped {len(report.skipped)} files"
@@ -42,7 +48,10 @@ def _cmd_residuals(args: argparse.Namespace) -> int:
         passive_weight=args.passive_weight,
     )
     require_output("--out", args.out)  # before the backbone loads
-    backbone = make_backbone(args.backbone)
+    factory, argument = backbone_factory(args.backbone)  # an unknown kind, before the dataset
+    require_dataset(args.root)
+    use_torch_threads()
+    backbone = factory(argument)
     manifest = build_residuals(
         args.root,
         backbone,
@@ -84,7 +93,12 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="observation.state = joints, gripper, wrench (6) and external joint torques (7), "
         "21 named dims, so stock lerobot policies see force; the separate features stay",
     )
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument(
+        "--quiet",
+        action="store_true",
+        help="print only errors: unreadable files skipped, leftovers removed; no progress, "
+        "no summary, no encoder or library logs",
+    )
     p.set_defaults(func=_cmd_export)
     p = sub.add_parser(
         "residuals",

@@ -1,7 +1,8 @@
 """MCAP recordings -> a LeRobot v3.0 dataset, with lerobot's own writer; atomic, incremental.
 
 A new dataset is built in a temporary folder beside ROOT and moved into place only after
-``finalize``; appending copies ROOT there first. An interrupted export leaves ROOT as it was.
+``finalize``; appending copies ROOT there first. An interrupted export leaves ROOT as it was;
+the next export into ROOT reports and removes what it left (:mod:`dataset.export_leftovers`).
 Corrupt files are skipped with a message; incomplete or failed episodes too, unless asked for.
 With ``state_with_force``, ``observation.state`` also holds the wrench and the external torques
 (``dataset.force_state``), the only place lerobot's stock policies read proprioception from.
@@ -10,7 +11,6 @@ With ``state_with_force``, ``observation.state`` also holds the wrench and the e
 from __future__ import annotations
 
 import json
-import os
 import shutil
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -18,6 +18,7 @@ from pathlib import Path
 
 from tqdm import tqdm
 
+from dataset.export_leftovers import BUILDING, REPLACED, clean_leftovers, work_folder
 from dataset.features import (
     ACTION,
     CAMERAS,
@@ -37,6 +38,7 @@ from dataset.features import (
     lerobot_features,
 )
 from dataset.force_state import FORCE_STATE_NAMES, PLAIN_STATE_NAMES, state_with_force
+from dataset.library_noise import library_noise
 from dataset.sources import SourceEntry, read_sources, write_sources
 from recorder.reader import episode_files, read_episode
 from recorder.recorded_episode import RecordedEpisode
@@ -99,27 +101,52 @@ def _shared_columns(frames: EpisodeFrames, features: set[str]) -> EpisodeFrames:
     return EpisodeFrames(v, frames.task)
 
 
-def _plan(files: list[Path], known: set[str], include_incomplete: bool, log) -> list[Path]:
+@dataclass(frozen=True)
+class Skip:
+    """A file left out of the export and why: ``FILE: reason``."""
+
+    line: str
+    unreadable: bool
+    """The file could not be read (an error); else a routine choice (incomplete, failed,
+    already in the dataset), which ``quiet`` does not print."""
+
+
+def _plan(
+    files: list[Path], known: set[str], include_incomplete: bool
+) -> tuple[list[Path], list[Skip]]:
     chosen: list[Path] = []
+    skips: list[Skip] = []
     for path in files:
         try:
             ep = read_episode(path, images=False)
         except InputFileError as exc:
-            log(f"skip {exc}")
+            skips.append(Skip(str(exc), True))
             continue
         if ep.episode_id in known:
-            log(f"skip {path}: episode {ep.episode_id} is already in the dataset")
+            skips.append(Skip(f"{path}: episode {ep.episode_id} is already in the dataset", False))
             continue
         if not include_incomplete:
             if not ep.complete:
-                log(f"skip {path}: incomplete recording (use --include-incomplete)")
+                skips.append(
+                    Skip(f"{path}: incomplete recording (use --include-incomplete)", False)
+                )
                 continue
             if not (ep.outcome and ep.outcome.success_strict):
-                log(f"skip {path}: failed episode, no strict success (use --include-incomplete)")
+                reason = "failed episode, no strict success (use --include-incomplete)"
+                skips.append(Skip(f"{path}: {reason}", False))
                 continue
         known.add(ep.episode_id)
         chosen.append(path)
-    return chosen
+    return chosen, skips
+
+
+def _nothing_to_export(inputs: list[str | Path], skips: list[Skip]) -> VtbError:
+    """One line: what was given and why none of it can be exported."""
+    where = ", ".join(map(str, inputs))
+    if not skips:
+        return VtbError(f"no episodes to export from {where}: no *.mcap files there")
+    more = f" (and {len(skips) - 1} more files skipped)" if len(skips) > 1 else ""
+    return VtbError(f"no episodes to export from {where}: {skips[0].line}{more}")
 
 
 def export(
@@ -132,15 +159,16 @@ def export(
     state_with_force: bool = False,
     log: Callable[[str], None] = print,
     progress: bool = True,
+    quiet: bool = False,
 ) -> ExportReport:
     """Convert recordings into ``root`` (created or appended to); see the module doc. Appending
-    keeps the dataset's state layout: ``state_with_force`` must match it."""
-    from lerobot.configs.video import RGBEncoderConfig
-    from lerobot.datasets.lerobot_dataset import LeRobotDataset
-
+    keeps the dataset's state layout: ``state_with_force`` must match it. Every check runs
+    before lerobot is imported. ``quiet`` logs only unreadable files and leftovers removed,
+    and silences the libraries (:mod:`dataset.library_noise`)."""
     if codec not in CODECS:
         raise ConfigError(f"unknown codec {codec!r}; known: {', '.join(CODECS)}")
     root = Path(root)
+    clean_leftovers(root, log)
     if root.exists() and not (root / "meta/info.json").exists():
         raise InputFileError(root, "exists but is not a LeRobot dataset")
     state_names = FORCE_STATE_NAMES if state_with_force else PLAIN_STATE_NAMES
@@ -153,20 +181,55 @@ def export(
     existing = read_sources(root) if root.exists() else []
     report = ExportReport(root)
 
-    def skip(line: str) -> None:
-        report.skipped.append(line)
-        log(line)
+    def skip(line: str, unreadable: bool = True) -> None:
+        report.skipped.append(f"skip {line}")
+        if unreadable or not quiet:
+            log(f"skip {line}")
 
     files = episode_files(inputs)
-    chosen = _plan(files, {e.episode_id for e in existing}, include_incomplete, skip)
+    chosen, skips = _plan(files, {e.episode_id for e in existing}, include_incomplete)
+    if not chosen and not (existing and files):
+        raise _nothing_to_export(inputs, skips)
+    for entry in skips:
+        skip(entry.line, entry.unreadable)
     if not chosen:
-        if existing and files:
+        if not quiet:
             log(f"{root}: nothing new to add ({len(existing)} episodes already there)")
-            return report
-        raise VtbError(f"no episodes to export from {', '.join(map(str, inputs))}")
-    for stale in root.parent.glob(f".{root.name}.export-*"):
-        shutil.rmtree(stale, ignore_errors=True)
-    tmp = root.parent / f".{root.name}.export-{os.getpid()}"
+        return report
+    with library_noise(quiet):
+        _write(
+            root,
+            chosen,
+            existing,
+            report,
+            skip,
+            repo_id=repo_id,
+            codec=codec,
+            state_names=state_names,
+            state_with_force=state_with_force,
+            progress=progress,
+        )
+    return report
+
+
+def _write(
+    root: Path,
+    chosen: list[Path],
+    existing: list[SourceEntry],
+    report: ExportReport,
+    skip: Callable[[str], None],
+    *,
+    repo_id: str,
+    codec: Codec,
+    state_names: tuple[str, ...],
+    state_with_force: bool,
+    progress: bool,
+) -> None:
+    """Build the dataset in a work folder beside ``root`` and move it into place."""
+    from lerobot.configs.video import RGBEncoderConfig
+    from lerobot.datasets.lerobot_dataset import LeRobotDataset
+
+    tmp = work_folder(root, BUILDING)
     encoder = RGBEncoderConfig(vcodec=codec)
     ds = None
     try:
@@ -193,7 +256,7 @@ def export(
         for path in chosen:
             ep = read_episode(path)
             if _image_size(ep) != size:
-                skip(f"skip {path}: camera size {_image_size(ep)} differs from {size}")
+                skip(f"{path}: camera size {_image_size(ep)} differs from {size}")
                 continue
             frames = _shared_columns(_frames(ep, state_with_force), set(ds.meta.features))
             for i in range(len(ep)):
@@ -222,7 +285,7 @@ def export(
         ds.finalize()
         write_sources(tmp, entries)
         if root.exists():
-            old = root.parent / f".{root.name}.old-{os.getpid()}"
+            old = work_folder(root, REPLACED)
             root.rename(old)
             tmp.rename(root)
             shutil.rmtree(old)
@@ -238,4 +301,3 @@ def export(
                 except Exception:  # noqa: BLE001, S110 - the folder is discarded anyway
                     pass
             shutil.rmtree(tmp, ignore_errors=True)
-    return report

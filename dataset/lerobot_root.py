@@ -2,16 +2,34 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
+from typing import Any
 
 from teleop.errors import InputFileError
 
 
+def require_dataset(root: str | Path) -> dict[str, Any]:
+    """``root``'s ``meta/info.json``, or one error naming what is wrong; cheap (no lerobot
+    import), so commands check their dataset before any slow import or work."""
+    root = Path(root)
+    if not root.exists():
+        raise InputFileError(root, "no such folder")
+    info = root / "meta/info.json"
+    if not info.is_file():
+        raise InputFileError(root, "not a LeRobot dataset (no meta/info.json)")
+    try:
+        data = json.loads(info.read_text())
+    except (OSError, ValueError) as exc:
+        raise InputFileError(info, f"unreadable ({exc})") from None
+    if not isinstance(data, dict):
+        raise InputFileError(info, "not a LeRobot info record")
+    return data
+
+
 def open_dataset(root: str | Path, repo_id: str = "local/vtb"):
     """The ``LeRobotDataset`` at ``root`` (videos decoded with PyAV)."""
+    require_dataset(root)  # before lerobot loads: a bad path is refused at once
     from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
-    root = Path(root)
-    if not (root / "meta/info.json").exists():
-        raise InputFileError(root, "not a LeRobot dataset (no meta/info.json)")
-    return LeRobotDataset(repo_id, root=root, video_backend="pyav")
+    return LeRobotDataset(repo_id, root=Path(root), video_backend="pyav")

@@ -1,8 +1,9 @@
-"""Fast CDR encoding of the two messages written at every sample whose layout never changes.
+"""Fast CDR encoding of the messages written at every sample, whose layout never changes.
 
 ``mcap_ros2``'s dynamic serialiser walks the message definition for every message (about 25 us
 for one ``TransformStamped``). A ``tf2_msgs/TFMessage`` with fixed frame names has fixed byte
-offsets, so it is packed by one precompiled ``struct`` format; a ``CameraInfo`` changes only in
+offsets, so it is packed by one precompiled ``struct`` format, and so are the joint states,
+poses, wrenches and the image headers; a ``CameraInfo`` changes only in
 its stamp, so it is serialised once and the stamp patched in. Both give the same bytes as the
 dynamic serialiser (tested). CDR here is ROS 2's: a 4-byte little-endian encapsulation header,
 then each primitive aligned to its size from the end of that header.
@@ -78,6 +79,96 @@ class TfMessageEncoder:
         for (lp, p, lc, c), values in zip(self._names, transforms, strict=True):
             args += (sec, nanosec, lp, p, lc, c, *values)
         return ENCAPSULATION + self._struct.pack(*args)
+
+
+def _floats(values: Sequence[float]) -> list:
+    """A list of the values; NumPy arrays through ``tolist`` (Python floats, fast)."""
+    tolist = getattr(values, "tolist", None)
+    return tolist() if tolist is not None else list(values)
+
+
+class JointStateEncoder:
+    """``sensor_msgs/msg/JointState`` with fixed ``frame`` and joint ``names``; one compiled
+    ``struct`` per combination of position, velocity and effort lengths."""
+
+    def __init__(self, frame: str, names: Sequence[str]) -> None:
+        self._frame = frame
+        self._names = tuple(names)
+        self._structs: dict[tuple[int, int, int], tuple[struct.Struct, list]] = {}
+
+    def _compile(self, sizes: tuple[int, int, int]) -> tuple[struct.Struct, list]:
+        layout = _Layout()
+        layout.int32()  # header.stamp.sec
+        layout.uint32()  # header.stamp.nanosec
+        frame = layout.string(self._frame)
+        layout.uint32()  # name sequence length
+        fixed: list = [len(frame), frame, len(self._names)]
+        for name in self._names:
+            data = layout.string(name)
+            fixed += [len(data), data]
+        for n in sizes:
+            layout.uint32()  # sequence length; an empty sequence has no padding after it
+            if n:
+                layout.float64s(n)
+        return layout.compile(), fixed
+
+    def encode(
+        self,
+        log_time: int,
+        position: Sequence[float] = (),
+        velocity: Sequence[float] = (),
+        effort: Sequence[float] = (),
+    ) -> bytes:
+        """The message stamped ``log_time`` (ns); values as float sequences (or 1-D arrays)."""
+        values = [_floats(v) for v in (position, velocity, effort)]
+        sizes = (len(values[0]), len(values[1]), len(values[2]))
+        compiled = self._structs.get(sizes)
+        if compiled is None:
+            compiled = self._structs[sizes] = self._compile(sizes)
+        packer, fixed = compiled
+        args: list = [*divmod(log_time, NS), *fixed]
+        for v in values:
+            args.append(len(v))
+            args += v
+        return ENCAPSULATION + packer.pack(*args)
+
+
+class StampedFloatsEncoder:
+    """A message of a ``std_msgs/Header`` with a fixed frame and then ``n`` float64 fields:
+    ``geometry_msgs/msg/PoseStamped`` (n = 7: x y z, qx qy qz qw) or ``WrenchStamped`` (6)."""
+
+    def __init__(self, frame: str, n: int) -> None:
+        layout = _Layout()
+        layout.int32()
+        layout.uint32()
+        data = layout.string(frame)
+        layout.float64s(n)
+        self._fixed = (len(data), data)
+        self._struct = layout.compile()
+
+    def encode(self, log_time: int, *parts: Sequence[float]) -> bytes:
+        """The message stamped ``log_time`` (ns) with the values of ``parts``, in order."""
+        values = [v for part in parts for v in _floats(part)]
+        return ENCAPSULATION + self._struct.pack(*divmod(log_time, NS), *self._fixed, *values)
+
+
+class CompressedImageEncoder:
+    """``sensor_msgs/msg/CompressedImage`` with a fixed frame and format: the header and the
+    data length are packed, the image bytes appended as they are."""
+
+    def __init__(self, frame: str, image_format: str) -> None:
+        layout = _Layout()
+        layout.int32()
+        layout.uint32()
+        frame_data = layout.string(frame)
+        format_data = layout.string(image_format)
+        layout.uint32()  # data length; uint8 elements need no alignment
+        self._fixed = (len(frame_data), frame_data, len(format_data), format_data)
+        self._struct = layout.compile()
+
+    def encode(self, log_time: int, data: bytes) -> bytes:
+        head = self._struct.pack(*divmod(log_time, NS), *self._fixed, len(data))
+        return b"".join((ENCAPSULATION, head, data))
 
 
 _STAMP = struct.Struct("<iI")

@@ -9,19 +9,35 @@ from pathlib import Path
 
 from tqdm import tqdm
 
+from recorder.executor import add_executor_arguments, executor_of
 from recorder.reader import episode_files
 from recorder.record import RecordedSummary, record_many
 from recorder.recover import recover
 from recorder.verify import verify_file
 from teleop.cli import describe, parse_size
 from teleop.config import CameraConfig, TeleopConfig
+from teleop.errors import ConfigError, InputFileError, require_output, require_seed
 from teleop.tasks.registry import DEFAULT_TASK, TASKS
+
+
+def _require_folder(flag: str, path: Path) -> None:
+    """An output folder that is created when missing: neither it nor a folder above may be a
+    file (checked before any episode runs, so the refusal names the flag)."""
+    for p in (path, *path.parents):
+        if p.exists():
+            if not p.is_dir():
+                where = "a file" if p == path else f"{p} is a file"
+                raise ConfigError(f"{flag} {path}: {where}, not a folder")
+            return
 
 
 def _cmd_record(args: argparse.Namespace) -> int:
     width, height = parse_size(args.camera_size)
     config = TeleopConfig(camera=CameraConfig(width=width, height=height))
+    require_seed("--seed", args.seed)
     out = Path(args.out)
+    _require_folder("--out", out)
+    executor = executor_of(args)  # Ray starts at its first use
     episodes_bar = tqdm(
         total=args.episodes,
         desc="episodes",
@@ -42,19 +58,23 @@ def _cmd_record(args: argparse.Namespace) -> int:
 
     def on_episode(summary: RecordedSummary) -> None:
         episodes_bar.update(1)
-        tqdm.write(f"{describe(summary.result)} -> {summary.path} ({summary.megabytes:.1f} MB)")
+        tqdm.write(
+            f"{describe(summary.result)} -> {summary.path} ({summary.megabytes:.2f} MB on disk)"
+        )
 
     try:
-        summaries = record_many(
-            TASKS.create(args.task).name,
-            args.episodes,
-            out,
-            args.seed,
-            args.workers,
-            config,
-            on_episode,
-            lambda dt: sim_bar.update(dt),
-        )
+        with executor:
+            summaries = record_many(
+                TASKS.create(args.task).name,
+                args.episodes,
+                out,
+                args.seed,
+                args.workers,
+                config,
+                on_episode,
+                lambda dt: sim_bar.update(dt),
+                executor=executor,
+            )
     finally:
         episodes_bar.close()
         sim_bar.close()
@@ -66,16 +86,14 @@ def _cmd_record(args: argparse.Namespace) -> int:
     size = sum(s.megabytes for s in summaries)
     print(
         f"{args.task}: {n} episodes in {out}: strict {strict}/{n}, loose {loose}/{n}, "
-        f"{sim:.1f} s simulated in {wall:.1f} s ({sim / wall:.1f}x real time), {size:.1f} MB"
+        f"{sim:.1f} s simulated in {wall:.1f} s ({sim / wall:.1f}x real time), "
+        f"{size:.2f} MB on disk"
     )
     return 0
 
 
 def _cmd_verify(args: argparse.Namespace) -> int:
-    files = episode_files(args.paths)
-    if not files:
-        print("vtb verify: no episode files found", file=sys.stderr)
-        return 2
+    files = episode_files(args.paths, require=True)
     failed = 0
     for path in files:
         row = verify_file(path, allow_incomplete=args.allow_incomplete)
@@ -86,6 +104,12 @@ def _cmd_verify(args: argparse.Namespace) -> int:
 
 
 def _cmd_recover(args: argparse.Namespace) -> int:
+    source = Path(args.input)
+    if not source.is_file():
+        raise InputFileError(
+            source, "is a folder, not a file" if source.is_dir() else "no such file"
+        )
+    require_output("--output", args.output)
     kept, damage = recover(args.input, args.output)
     print(
         f"{args.output}: {kept} messages recovered from {args.input}"
@@ -108,6 +132,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--workers", type=int, default=1, help="parallel processes (default 1)")
     p.add_argument("--camera-size", default="224x224", help="WxH of both cameras")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
+    add_executor_arguments(p)
     p.set_defaults(func=_cmd_record)
     p = sub.add_parser("verify", help="check recordings; exits non-zero if any file fails")
     p.add_argument("paths", nargs="+", help="MCAP files or folders")

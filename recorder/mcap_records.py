@@ -29,10 +29,13 @@ class McapContents:
 def read_contents(path: Path) -> McapContents:
     """Every schema, channel, message (from complete chunks) and metadata record.
 
-    A file that does not start with the MCAP magic raises :class:`InputFileError`; a cut or
-    corrupt tail is reported in ``damage`` and everything before it is returned.
+    An empty file, or one that does not start with the MCAP magic, raises
+    :class:`InputFileError`; a cut or corrupt tail is reported in ``damage`` and everything
+    before it is returned.
     """
     out = McapContents()
+    if path.is_file() and path.stat().st_size == 0:
+        raise InputFileError(path, "empty file")
     try:
         with open(path, "rb") as f:
             reader = StreamReader(f, record_size_limit=MAX_RECORD, validate_crcs=True)

@@ -95,6 +95,18 @@ def sample_messages(
             (Topic.LEADER_FEEDBACK, _joints(t, ARM_NAMES, effort=leader.feedback_torque)),
             (Topic.LEADER_HAND_WRENCH, _wrench(t, leader.hand_wrench)),
         ]
+    if sample.shared is not None:
+        shared = sample.shared
+        out += [
+            (Topic.POLICY_COMMAND, _joints(t, COMMAND_NAMES, shared.policy_command)),
+            (Topic.OPERATOR_CORRECTION, _joints(t, COMMAND_NAMES, shared.correction)),
+        ]
+    out.append((Topic.PROGRESS, progress_payload(sample)))
+    return out
+
+
+def progress_payload(sample: Sample) -> bytes:
+    """The ``/task/progress`` JSON of one sample."""
     progress = sample.progress
     status = {
         "phase": sample.phase,
@@ -105,11 +117,5 @@ def sample_messages(
         "sim_time": round(sample.time, 9),
     }
     if sample.shared is not None:
-        shared = sample.shared
-        out += [
-            (Topic.POLICY_COMMAND, _joints(t, COMMAND_NAMES, shared.policy_command)),
-            (Topic.OPERATOR_CORRECTION, _joints(t, COMMAND_NAMES, shared.correction)),
-        ]
-        status["intervening"] = bool(shared.intervening)
-    out.append((Topic.PROGRESS, json.dumps(status).encode()))
-    return out
+        status["intervening"] = bool(sample.shared.intervening)
+    return json.dumps(status).encode()

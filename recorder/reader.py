@@ -278,8 +278,11 @@ def read_episode(path: str | Path, *, images: bool = True) -> RecordedEpisode:
     )
 
 
-def episode_files(paths: list[str | Path], *, include_partial: bool = True) -> list[Path]:
-    """Expand files and folders into episode files (``*.mcap``, and ``*.mcap.partial``)."""
+def episode_files(
+    paths: list[str | Path], *, include_partial: bool = True, require: bool = False
+) -> list[Path]:
+    """Expand files and folders into episode files (``*.mcap``, and ``*.mcap.partial``);
+    with ``require``, a folder holding none is refused (one error naming it)."""
     out: list[Path] = []
     for raw in paths:
         p = Path(raw)
@@ -287,6 +290,9 @@ def episode_files(paths: list[str | Path], *, include_partial: bool = True) -> l
             found = sorted(p.glob("*.mcap"))
             if include_partial:
                 found += sorted(p.glob("*.mcap.partial"))
+            if require and not found:
+                kinds = "*.mcap or *.mcap.partial" if include_partial else "*.mcap"
+                raise InputFileError(p, f"no episode files ({kinds}) in this folder")
             out += sorted(found)
         elif p.exists():
             out.append(p)

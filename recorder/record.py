@@ -2,15 +2,15 @@
 
 from __future__ import annotations
 
-import multiprocessing as mp
 from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
 from recorder.clock import recording_start_ns
+from recorder.executor import Executor, ProcessExecutor, report_progress, runs_here
 from recorder.metadata import EpisodeHeader, EpisodeOutcome, software_versions
 from recorder.scene_frames import SceneFrames, scene_frames
-from recorder.writer import EpisodeWriter, partial_path
+from recorder.writer import EpisodeWriter, LeftoverPartialError, partial_path
 from teleop.config import TeleopConfig
 from teleop.errors import ConfigError, OutputExistsError
 from teleop.sample import EpisodeResult, Sample
@@ -35,6 +35,7 @@ class RecordedSummary:
     path: Path
     result: EpisodeResult
     megabytes: float
+    """Size of the finished file on disk, MB (1e6 bytes)."""
 
 
 def header_for(
@@ -131,7 +132,7 @@ def record_episode(
                 on_sample(sample.time)
         assert episode.result is not None
         final = writer.finish(outcome_of(episode.result, count))
-        return RecordedSummary(final, episode.result, writer.bytes_written / 1e6)
+        return RecordedSummary(final, episode.result, final.stat().st_size / 1e6)
 
 
 def targets(
@@ -148,34 +149,34 @@ def targets(
     if skip_finished:
         pairs = [(s, path) for s, path in pairs if not path.exists()]
     for _, path in pairs:
-        for existing in (path, partial_path(path)):
-            if existing.exists():
-                raise OutputExistsError(existing)
+        if path.exists():
+            raise OutputExistsError(path)
+        if partial_path(path).exists():
+            raise LeftoverPartialError(partial_path(path))
     return pairs
 
 
-_progress_queue: mp.Queue | None = None
-
-
-def _init_worker(queue: mp.Queue) -> None:
-    global _progress_queue
-    _progress_queue = queue
-
-
-def _work(job: tuple[str, int, Path, TeleopConfig]) -> RecordedSummary:
+def record_job(job: tuple[str, int, Path, TeleopConfig]) -> RecordedSummary:
+    """One episode in a worker (a pool process or a Ray task)."""
     task, seed, path, config = job
+    # A partial file here is an earlier attempt of this very job (the driver refused existing
+    # ones before any job started): a retried task starts the recording again.
+    partial_path(path).unlink(missing_ok=True)
     last = [0.0]
 
     def report(t: float) -> None:
-        if _progress_queue is not None and t - last[0] >= 1.0:
-            _progress_queue.put(t - last[0])
+        if t - last[0] >= 1.0:
+            report_progress(t - last[0])
             last[0] = t
 
     with Episode(task, seed, config) as episode:
         summary = record_episode(episode, path, on_sample=report)
-    if _progress_queue is not None:
-        _progress_queue.put(summary.result.duration - last[0])
+    report_progress(summary.result.duration - last[0])
     return summary
+
+
+def _label(job: tuple[str, int, Path, TeleopConfig]) -> str:
+    return f"{job[0]} seed {job[1]} ({job[2]})"
 
 
 def record_many(
@@ -188,9 +189,11 @@ def record_many(
     on_episode: Callable[[RecordedSummary], None],
     on_sim_time: Callable[[float], None],
     skip_finished: bool = False,
+    executor: Executor | None = None,
 ) -> list[RecordedSummary]:
     """Record ``episodes`` episodes into ``out`` with ``workers`` processes (with
-    ``skip_finished``, only those whose file does not exist yet)."""
+    ``skip_finished``, only those whose file does not exist yet). ``executor`` (default: a
+    pool of ``workers`` processes; one worker runs here) says where episodes run."""
     TASKS.create(task)
     if episodes < 1:
         raise ConfigError(f"--episodes must be at least 1, got {episodes}")
@@ -199,7 +202,8 @@ def record_many(
     out.mkdir(parents=True, exist_ok=True)
     jobs = [(task, s, p, config) for s, p in targets(out, task, seed, episodes, skip_finished)]
     summaries: list[RecordedSummary] = []
-    if workers == 1:
+    executor = executor or ProcessExecutor(workers)
+    if runs_here(executor):
         for task_name, s, p, cfg in jobs:
             clock = _SimClock(on_sim_time)
             with Episode(task_name, s, cfg) as episode:
@@ -208,24 +212,11 @@ def record_many(
             summaries.append(summary)
             on_episode(summary)
         return summaries
-    ctx = mp.get_context("spawn")  # each worker makes its own GL context
-    queue = ctx.Queue()
-    with ctx.Pool(workers, initializer=_init_worker, initargs=(queue,)) as pool:
-        pending = pool.imap_unordered(_work, jobs)
-        done = 0
-        while done < len(jobs):
-            try:
-                summary = pending.next(timeout=0.2)
-            except mp.TimeoutError:
-                summary = None
-            while not queue.empty():
-                on_sim_time(queue.get())
-            if summary is not None:
-                summaries.append(summary)
-                on_episode(summary)
-                done += 1
-        while not queue.empty():
-            on_sim_time(queue.get())
+    for summary in executor.map_unordered(record_job, jobs, on_progress=on_sim_time, label=_label):
+        if not executor.streams_progress:
+            on_sim_time(summary.result.duration)
+        summaries.append(summary)
+        on_episode(summary)
     return sorted(summaries, key=lambda s: s.result.seed)
 
 

@@ -22,7 +22,7 @@ from mcap_ros2._dynamic import serialize_dynamic
 
 from recorder.cdr_templates import TfMessageEncoder, restamp
 from recorder.clock import log_time_ns
-from recorder.messages import sample_messages, stamp
+from recorder.messages import stamp
 from recorder.metadata import FINAL_RECORD, START_RECORD, EpisodeHeader, EpisodeOutcome
 from recorder.ros2_types import (
     CAMERA_TOPICS,
@@ -35,6 +35,7 @@ from recorder.ros2_types import (
     Ros2Type,
     Topic,
 )
+from recorder.sample_encoder import SampleEncoder
 from recorder.scene_frames import SceneFrames, Transform
 from teleop.errors import OutputExistsError
 from teleop.sample import Sample
@@ -50,6 +51,20 @@ SCENE_TOPICS = frozenset(
 def partial_path(path: Path) -> Path:
     """Where ``path`` is written until it is complete."""
     return path.with_name(path.name + PARTIAL_SUFFIX)
+
+
+class LeftoverPartialError(OutputExistsError):
+    """A ``NAME.mcap.partial`` left by an interrupted recording blocks a new one: the message
+    says how to rescue or remove it."""
+
+    def __init__(self, partial: Path) -> None:
+        super().__init__(partial)
+        rescued = partial.with_name(partial.name.removesuffix(".mcap" + PARTIAL_SUFFIX))
+        self.args = (
+            f"{partial}: left by an interrupted recording; keep what it holds with "
+            f"`vtb recover {partial} -o {rescued}.recovered.mcap` and then remove it, "
+            "or just remove it, before recording this episode again",
+        )
 
 
 class EpisodeWriter:
@@ -69,9 +84,10 @@ class EpisodeWriter:
     ) -> None:
         self.path = Path(path)
         self.partial = partial_path(self.path)
-        for existing in (self.path, self.partial):
-            if existing.exists():
-                raise OutputExistsError(existing)
+        if self.path.exists():
+            raise OutputExistsError(self.path)
+        if self.partial.exists():
+            raise LeftoverPartialError(self.partial)
         self.header = header
         self.flush_period = flush_period
         self.jpeg_quality = jpeg_quality
@@ -84,6 +100,7 @@ class EpisodeWriter:
         self._mcap.start(profile="ros2", library=LIBRARY)
         self._channels: dict[Topic, int] = {}
         self._encoders: dict[Topic, Any] = {}
+        self._sample_encoder = SampleEncoder()  # per-sample CDR, without the dynamic serialiser
         schema_ids: dict[str, int] = {}
         for spec in TOPICS:
             if scene is None and spec.topic in SCENE_TOPICS:
@@ -172,7 +189,7 @@ class EpisodeWriter:
         if self._file is None:
             raise RuntimeError(f"{self.path}: writer is closed")
         log_time = log_time_ns(self.header.start_time_ns, sample.time)
-        for topic, payload in sample_messages(sample, log_time, self.jpeg_quality):
+        for topic, payload in self._sample_encoder.encode(sample, log_time, self.jpeg_quality):
             self._add(topic, payload, log_time)
         if self._scene is not None:
             moving = [t.values() for t in self._scene.dynamic(sample.q)]

@@ -25,6 +25,7 @@ from dataset.backbones.registry import make_backbone
 from dataset.export import export
 from dataset.residual_config import ResidualConfig
 from dataset.residuals import build_residuals
+from recorder.executor import Executor
 from recorder.record import record_many, targets
 from recorder.writer import PARTIAL_SUFFIX
 from study.dagger import DaggerConfig, run_dagger
@@ -110,7 +111,10 @@ class StudyConfig:
             )
 
 
-def run_study(out: Path, cfg: StudyConfig, log=print) -> Path:
+def run_study(out: Path, cfg: StudyConfig, log=print, executor: Executor | None = None) -> Path:
+    """Run the study into ``out``. ``executor`` (default: local processes, ``cfg.workers``)
+    runs the recordings and the trials; on a Ray cluster with a GPU the adapters train there
+    (the other trainers are CPU-only and run here)."""
     out.mkdir(parents=True, exist_ok=True)
     results: list[EvalResult] = []
     for task in cfg.tasks:
@@ -132,6 +136,7 @@ def run_study(out: Path, cfg: StudyConfig, log=print) -> Path:
                 lambda s: None,
                 lambda dt: None,
                 skip_finished=True,
+                executor=executor,
             )
         lerobot = base / "lerobot"
         if not lerobot.exists():
@@ -178,14 +183,10 @@ def run_study(out: Path, cfg: StudyConfig, log=print) -> Path:
             )
             if wanted and checkpoint_step(run) < cfg.adapter_steps:
                 log(f"[{task}] training the adapter ({target.value}, {cfg.adapter_steps} steps)")
-                train_adapter(
-                    res,
-                    run,
-                    TrainConfig(steps=cfg.adapter_steps),
-                    resume=(run / "config.json").exists(),
-                    progress=False,
-                    log=log,
-                )
+                if executor is not None and executor.has_gpus():  # a GPU node of the cluster
+                    executor.run(_train_adapter_stage, res, run, cfg.adapter_steps, "cuda", gpus=1)
+                else:
+                    _train_adapter_stage(res, run, cfg.adapter_steps, "cpu", log)
             runs[target] = run
         refiner = base / "refiner"
         if "vla-touch-refiner" in chosen and checkpoint_step(refiner) < cfg.refiner_steps:
@@ -266,6 +267,7 @@ def run_study(out: Path, cfg: StudyConfig, log=print) -> Path:
                 max_duration=cfg.trial_limit,
                 workers=cfg.workers,
                 resume=True,
+                executor=executor,
                 **{"adapter_run": None, **plan},
             )
             write_json_atomic(path, [result.to_dict()])
@@ -277,6 +279,13 @@ def run_study(out: Path, cfg: StudyConfig, log=print) -> Path:
     tables = out / "tables.md"
     write_text_atomic(tables, render_report([r.to_dict() for r in results]))
     return tables
+
+
+def _train_adapter_stage(res: Path, run: Path, steps: int, device: str, log=print) -> None:
+    """Train (or continue: a retried Ray task resumes from the latest checkpoint) an adapter."""
+    resume = (run / "config.json").exists()
+    cfg = TrainConfig(steps=steps, device=device)
+    train_adapter(res, run, cfg, resume=resume, progress=False, log=log)
 
 
 def _backbone_steps(folder: Path) -> float:

@@ -1,22 +1,21 @@
-"""Command-line subcommands of the study: ``vtb train-backbone``, ``eval``, ``train-refiner``,
-``benchmark``, ``report`` and ``diagnose``."""
+"""Command-line subcommands of the study: ``vtb eval``, ``benchmark``, ``report`` and
+``diagnose``; the trainings are in :mod:`study.train_cli`, the correction loop in
+:mod:`study.corrections_cli`."""
 
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
-from adapter.cli import check_run_output
-from adapter.train import TrainConfig
 from dataset.backbones.registry import make_backbone
-from study import corrections_cli
+from dataset.torch_threads import use_torch_threads
+from recorder.executor import add_executor_arguments, executor_of
+from study import corrections_cli, train_cli
 from study.benchmark import METHODS, StudyConfig, run_study
 from study.diagnose import run_diagnose
 from study.eval_result import partial_results_path, write_partial_results, write_results
 from study.evaluate import TRIAL_LIMIT, evaluate
 from study.report import write_report
-from study.train_backbone import BackboneTrainConfig, train_backbone
 from teleop.errors import (
     ConfigError,
     Interrupted,
@@ -26,22 +25,6 @@ from teleop.errors import (
     require_seed,
 )
 from teleop.tasks.registry import TASKS
-
-
-def _cmd_train_backbone(args: argparse.Namespace) -> int:
-    require_output("--out", args.out, may_exist=args.resume)
-    summary = train_backbone(
-        args.root,
-        args.out,
-        BackboneTrainConfig(
-            steps=args.steps, batch_size=args.batch_size, seed=args.seed, with_force=args.with_force
-        ),
-        repo_id=args.repo_id,
-        progress=not args.quiet,
-        resume=args.resume,
-    )
-    print(f"{args.out}: {json.dumps(summary)}; use it as --backbone lerobot:{args.out}")
-    return 0
 
 
 def _cmd_eval(args: argparse.Namespace) -> int:
@@ -62,6 +45,7 @@ def _cmd_eval(args: argparse.Namespace) -> int:
     if partial.exists() and not args.resume:
         raise OutputExistsError(partial)
     out = require_output("--out", args.out, may_exist=True, folder=True)
+    use_torch_threads(args.workers)
     backbone = make_backbone(args.backbone)
     done = [0]
 
@@ -77,26 +61,28 @@ def _cmd_eval(args: argparse.Namespace) -> int:
         )
 
     try:
-        result = evaluate(
-            args.task,
-            backbone,
-            args.adapter,
-            args.trials,
-            args.seed,
-            out,
-            method=args.method,
-            latency_ticks=args.latency,
-            on_trial=show,
-            refiner_run=args.refiner,
-            privileged_run=args.privileged_adapter,
-            expert_at_contact=args.expert_at_contact,
-            workers=args.workers,
-            max_duration=args.limit,
-            resume=args.resume,
-            allow_unfinished=args.allow_unfinished,
-            on_progress=keep,
-            discard_interrupted=args.resume,
-        )
+        with executor_of(args) as executor:
+            result = evaluate(
+                args.task,
+                backbone,
+                args.adapter,
+                args.trials,
+                args.seed,
+                out,
+                method=args.method,
+                latency_ticks=args.latency,
+                on_trial=show,
+                refiner_run=args.refiner,
+                privileged_run=args.privileged_adapter,
+                expert_at_contact=args.expert_at_contact,
+                workers=args.workers,
+                max_duration=args.limit,
+                resume=args.resume,
+                allow_unfinished=args.allow_unfinished,
+                on_progress=keep,
+                discard_interrupted=args.resume,
+                executor=executor,
+            )
     except KeyboardInterrupt as exc:
         kept = "no trial finished"
         if done[0]:
@@ -126,37 +112,6 @@ def _cmd_diagnose(args: argparse.Namespace) -> int:
     return 0
 
 
-def _cmd_train_privileged(args: argparse.Namespace) -> int:
-    from study.train_privileged import LABEL, train_privileged_adapter
-
-    check_run_output(args.out, args.resume)
-    metrics = train_privileged_adapter(
-        args.residuals,
-        args.out,
-        TrainConfig(steps=args.steps, seed=args.seed),
-        hidden=args.hidden,
-        resume=args.resume,
-        progress=not args.quiet,
-    )
-    print(f"{args.out} ({LABEL}): {json.dumps(metrics)}")
-    return 0
-
-
-def _cmd_train_refiner(args: argparse.Namespace) -> int:
-    from study.train_refiner import RefinerTrainConfig, train_refiner
-
-    check_run_output(args.out, args.resume)
-    metrics = train_refiner(
-        args.residuals,
-        args.out,
-        RefinerTrainConfig(steps=args.steps, seed=args.seed),
-        resume=args.resume,
-        progress=not args.quiet,
-    )
-    print(f"{args.out}: {json.dumps(metrics)}")
-    return 0
-
-
 def _cmd_benchmark(args: argparse.Namespace) -> int:
     for task in args.tasks:
         TASKS.create(task)
@@ -174,7 +129,9 @@ def _cmd_benchmark(args: argparse.Namespace) -> int:
         correction_rounds=args.correction_rounds,
         correction_episodes=args.correction_episodes,
     )
-    tables = run_study(Path(args.out), cfg)
+    use_torch_threads()  # the trainings run here, alone; trial workers set their own share
+    with executor_of(args) as executor:
+        tables = run_study(Path(args.out), cfg, executor=executor)
     print(tables.read_text())
     print(f"wrote {tables}")
     return 0
@@ -182,29 +139,7 @@ def _cmd_benchmark(args: argparse.Namespace) -> int:
 
 def register(sub: argparse._SubParsersAction) -> None:
     corrections_cli.register(sub)  # record-policy, dagger
-    p = sub.add_parser(
-        "train-backbone",
-        help="train the embedded default backbone (a small lerobot ACT, CPU)",
-        description="Inputs: joint state and visible scene state only; chunk size 50; no hub, "
-        "no pretrained weights. The result is a lerobot checkpoint for --backbone lerobot:CKPT.",
-    )
-    p.add_argument("root", help="LeRobot dataset made by vtb export")
-    p.add_argument("--out", required=True, help="checkpoint folder; must not exist unless --resume")
-    p.add_argument("--steps", type=int, default=BackboneTrainConfig().steps)
-    p.add_argument("--batch-size", type=int, default=BackboneTrainConfig().batch_size)
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--repo-id", default="local/vtb")
-    p.add_argument(
-        "--with-force",
-        action="store_true",
-        help="the force-backbone baseline: the estimated wrench and external joint torques "
-        "join the joint state in observation.state (21 dims)",
-    )
-    p.add_argument(
-        "--resume", action="store_true", help="continue an interrupted checkpoint in --out"
-    )
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
-    p.set_defaults(func=_cmd_train_backbone)
+    train_cli.register(sub)  # train-backbone, train-privileged-adapter, train-refiner
     p = sub.add_parser(
         "eval",
         help="closed-loop trials of a backbone (with --adapter: VT-Bridge) on the "
@@ -240,6 +175,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--latency", type=int, default=0, help="backbone latency in 30 Hz ticks")
     p.add_argument("--workers", type=int, default=1, help="trials run in this many processes")
+    add_executor_arguments(p)
     p.add_argument("--limit", type=float, default=TRIAL_LIMIT, help="s per trial (the paper: 90)")
     p.add_argument(
         "--resume",
@@ -253,33 +189,6 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="evaluate a backbone or run trained fewer steps than asked (refused otherwise)",
     )
     p.set_defaults(func=_cmd_eval)
-    p = sub.add_parser(
-        "train-privileged-adapter",
-        help="PRIVILEGED bound: train the residual adapter with each episode's hidden contact "
-        "parameters as an extra input (never deployable)",
-        description="PRIVILEGED: it reads hidden simulation parameters, so it is a bound, never "
-        "a deployable policy. The same adapter and training loop as train-adapter; the hidden "
-        "parameters come from RES/hidden.json, built from the source recordings when missing.",
-    )
-    p.add_argument("residuals", help="residual dataset made by vtb residuals")
-    p.add_argument("--out", required=True, help="run folder (must not exist unless --resume)")
-    p.add_argument("--steps", type=int, default=TrainConfig().steps)
-    p.add_argument("--hidden", help="hidden-parameter table (default RES/hidden.json)")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--resume", action="store_true", help="continue the run in --out")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
-    p.set_defaults(func=_cmd_train_privileged)
-    p = sub.add_parser(
-        "train-refiner",
-        help="train the VLA-Touch-style chunk refiner (a baseline) on a residual dataset",
-    )
-    p.add_argument("residuals", help="residual dataset made by vtb residuals")
-    p.add_argument("--out", required=True, help="run folder (must not exist unless --resume)")
-    p.add_argument("--steps", type=int, default=3000)
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--resume", action="store_true", help="continue the run in --out")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
-    p.set_defaults(func=_cmd_train_refiner)
     defaults = StudyConfig()
     p = sub.add_parser(
         "benchmark",
@@ -296,6 +205,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--refiner-steps", type=int, default=defaults.refiner_steps)
     p.add_argument("--workers", type=int, default=defaults.workers)
     p.add_argument("--trial-limit", type=float, default=defaults.trial_limit, help="s per trial")
+    add_executor_arguments(p)
     p.add_argument(
         "--methods",
         nargs="+",

@@ -12,6 +12,7 @@ from pathlib import Path
 
 from adapter.train import TrainConfig
 from dataset.backbones.registry import make_backbone
+from dataset.torch_threads import use_torch_threads
 from recorder.record import RecordedSummary
 from study.dagger import DaggerConfig, run_dagger
 from study.record_policy import PolicyRecording, operator_effort, record_policy
@@ -25,6 +26,7 @@ def _cmd_record_policy(args: argparse.Namespace) -> int:
     TASKS.create(args.task)
     width, height = parse_size(args.camera_size)
     out = require_output("--out", args.out, may_exist=True, folder=True)
+    use_torch_threads()
     job = PolicyRecording(
         task=args.task,
         backbone=make_backbone(args.policy),
@@ -60,6 +62,7 @@ def _cmd_dagger(args: argparse.Namespace) -> int:
     TASKS.create(args.task)
     width, height = parse_size(args.camera_size)
     out = require_output("--out", args.out, may_exist=True, folder=True)
+    use_torch_threads()
     cfg = DaggerConfig(
         task=args.task,
         adapter=Path(args.adapter),

@@ -15,8 +15,6 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-import torch
-
 from adapter.checkpoint import load_adapter, load_run_config
 from adapter.model import ResidualAdapter
 from adapter.policy import SlowFastPolicy
@@ -25,6 +23,8 @@ from dataset.action_space import Space
 from dataset.backbone import Backbone
 from dataset.backbones.registry import make_backbone
 from dataset.force_state import reads_force
+from dataset.torch_threads import use_torch_threads
+from recorder.executor import Executor, ProcessExecutor, runs_here
 from recorder.reader import read_episode
 from recorder.record import episode_id, record_episode
 from recorder.writer import partial_path
@@ -163,15 +163,20 @@ def _recorded_outcome(seed: int, path: Path) -> TrialOutcome:
 _worker: tuple[_Method, _Loaded] | None = None
 
 
-def _init_worker(m: _Method) -> None:
+def _init_worker(m: _Method, workers: int | None) -> None:
+    """Once per worker process (pool or Ray): its torch threads and the method, loaded once."""
     global _worker
-    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent handles Ctrl-C and stops the pool
-    torch.set_num_threads(1)  # one process per core
+    if mp.parent_process() is not None:  # a pool's process: the parent handles Ctrl-C
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+    use_torch_threads(workers)  # its share of the machine's cores
     _worker = m, _Loaded.of(m)
 
 
 def _work(job: tuple[int, Path]) -> TrialOutcome:
     assert _worker is not None
+    # A partial file here is an earlier attempt of this trial (the driver refused or discarded
+    # existing ones before any trial started): a retried task records it again.
+    partial_path(job[1]).unlink(missing_ok=True)
     return _trial(*_worker, *job)[0]
 
 
@@ -196,11 +201,13 @@ def evaluate(
     on_progress: Callable[[EvalResult], None] | None = None,
     discard_interrupted: bool = False,
     log: Callable[[str], None] = print,
+    executor: Executor | None = None,
 ) -> EvalResult:
     """Run ``trials`` trials (seeds seed..seed+trials-1), recording each into ``out``.
 
     With ``workers`` > 1 the trials run in that many processes, each loading the backbone by
-    its id; ``on_trial`` then gets no policy (None). Outcomes are in seed order either way.
+    its id; ``on_trial`` then gets no policy (None). ``executor`` (default: those processes)
+    runs them elsewhere, as Ray tasks. Outcomes are in seed order either way.
     ``resume`` reads the outcome of trials already recorded in ``out`` instead of refusing
     them (an interrupted trial's ``.partial`` file is still refused). ``privileged_run`` (a
     PRIVILEGED residual run) and ``expert_at_contact`` run the two bounds. A run or backbone
@@ -269,12 +276,19 @@ def evaluate(
         if on_progress is not None:
             on_progress(result_of(task, m.method, outcomes))
 
-    if workers == 1:
+    executor = executor or ProcessExecutor(workers)
+    if runs_here(executor):
         for job in jobs:
             finished(*_trial(m, loaded, *job))
     elif jobs:
-        ctx = mp.get_context("spawn")  # each worker makes its own GL context
-        with ctx.Pool(min(workers, len(jobs)), initializer=_init_worker, initargs=(m,)) as pool:
-            for outcome in pool.imap_unordered(_work, jobs):
-                finished(outcome, None)
+        share = executor.workers_per_machine
+        share = None if share is None else min(share, len(jobs))
+        for outcome in executor.map_unordered(
+            _work,
+            jobs,
+            setup=_init_worker,
+            setup_args=(m, share),
+            label=lambda job: f"{task} seed {job[0]} ({job[1]})",
+        ):
+            finished(outcome, None)
     return result_of(task, m.method, outcomes)

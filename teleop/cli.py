@@ -6,7 +6,7 @@ import argparse
 import time
 
 from teleop.config import CameraConfig, TeleopConfig
-from teleop.errors import ConfigError
+from teleop.errors import ConfigError, require_seed
 from teleop.sample import EpisodeResult
 from teleop.session import Episode
 from teleop.tasks.registry import DEFAULT_TASK, TASKS
@@ -43,6 +43,7 @@ def _cmd_teleop(args: argparse.Namespace) -> int:
     TASKS.create(args.task)  # unknown names fail before any work
     if args.episodes < 1:
         raise ConfigError(f"--episodes must be at least 1, got {args.episodes}")
+    require_seed("--seed", args.seed)
     width, height = parse_size(args.camera_size)
     config = TeleopConfig(camera=CameraConfig(width=width, height=height))
     strict = loose = 0

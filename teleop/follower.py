@@ -2,21 +2,101 @@
 
 from __future__ import annotations
 
+import math
+
 import mujoco
 import numpy as np
 import pinocchio as pin
+from numba import njit
 
 from teleop.config import ARM_DOF, TeleopConfig
 from teleop.errors import SimulationError
-from teleop.impedance import JointImpedance
-from teleop.observer import MomentumObserver, wrench_map
+from teleop.impedance import JointImpedance, clamp, rate_limited_torque
+from teleop.observer import MomentumObserver, momentum_update, wrench_map
 from teleop.panda_model import ARM_JOINTS, FINGER_JOINTS, TOOL_FRAME, PandaDynamics, ToolSpec
+from teleop.rigid_body import TreeModel, dynamics_terms
 from teleop.safety import SafetyReflex
 
 _NOISE_BLOCK = 1000
 WRENCH_MAP_PERIOD = 10
 """Steps between updates of the Jacobian-based wrench map (it changes slowly with q)."""
-_LOWER = np.tril_indices(9, -1)
+
+# Layout of the constant vector the compiled control step reads (one array: each argument of
+# a numba call costs about 0.1 us, at 1 kHz). Slices of 7: arm stiffness K, damping D, torque
+# limit, reflex joint bound; then the model's 9 joint dampings; then the scalars.
+_K, _D, _LIMIT, _JOINT_BOUND, _MODEL_DAMPING = 0, 7, 14, 21, 28
+_MAX_DELTA, _FINGER_KP, _FINGER_KD, _FINGER_MAX, _GAIN, _DT, _MAX_FORCE, _MAX_TORQUE = range(37, 45)
+
+
+@njit(cache=True)
+def _control_step(
+    gains: np.ndarray,
+    tree_floats: np.ndarray,
+    tree_ints: np.ndarray,
+    gravity: np.ndarray,
+    q: np.ndarray,
+    qd: np.ndarray,
+    target: np.ndarray,
+    gripper: float,
+    previous: np.ndarray,
+    p0: np.ndarray,
+    integral: np.ndarray,
+    residual: np.ndarray,
+    wrench_map: np.ndarray,
+    ctrl: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool]:
+    """One control step at the measured (q, qd): the model's M qd, C^T qd, C qd + g and g
+    (:func:`~teleop.rigid_body.dynamics_terms`), impedance and finger torques into ``ctrl``,
+    observer update, tau_ext and wrench estimate. Returns (tau (9,), tau_ext (7,), wrench (6,),
+    past a reflex bound)."""
+    a = ARM_DOF
+    momentum, coriolis_t_qd, nle, g = dynamics_terms(tree_floats, tree_ints, gravity, q, qd)
+    tau = np.empty(9)
+    rate_limited_torque(
+        gains[_K : _K + a],
+        gains[_D : _D + a],
+        gains[_LIMIT : _LIMIT + a],
+        gains[_MAX_DELTA],
+        previous,
+        target,
+        q,
+        qd,
+        nle,
+        tau[:a],
+    )
+    kp, kd, cap = gains[_FINGER_KP], gains[_FINGER_KD], gains[_FINGER_MAX]
+    for i in range(a, 9):
+        tau[i] = clamp(kp * (gripper - q[i]) - kd * qd[i], -cap, cap) + nle[i]
+    momentum_update(
+        gains[_GAIN],
+        gains[_MODEL_DAMPING : _MODEL_DAMPING + 9],
+        gains[_DT],
+        p0,
+        integral,
+        residual,
+        momentum,
+        coriolis_t_qd,
+        g,
+        qd,
+        tau,
+    )
+    tau_ext = np.empty(a)
+    for i in range(a):
+        tau_ext[i] = -residual[i]
+    wrench = np.empty(6)
+    for r in range(6):
+        s = 0.0
+        for k in range(a):
+            s += wrench_map[r, k] * tau_ext[k]
+        wrench[r] = s
+    force = math.sqrt(wrench[0] * wrench[0] + wrench[1] * wrench[1] + wrench[2] * wrench[2])
+    torque = math.sqrt(wrench[3] * wrench[3] + wrench[4] * wrench[4] + wrench[5] * wrench[5])
+    over = force > gains[_MAX_FORCE] or torque > gains[_MAX_TORQUE]
+    for i in range(a):
+        over = over or abs(tau_ext[i]) > gains[_JOINT_BOUND + i]
+    for i in range(9):
+        ctrl[i] = tau[i]
+    return tau, tau_ext, wrench, over
 
 
 class Follower:
@@ -39,6 +119,7 @@ class Follower:
         self.dt = model.opt.timestep
         self.dynamics = PandaDynamics(tool)
         self._pin_model, self._pin_data = self.dynamics.model, self.dynamics.data
+        self._tree = TreeModel.of(self.dynamics.model)
         self._tool_site = model.site(TOOL_FRAME).id
         self._rng = np.random.default_rng(seed)
         self._noise_index = _NOISE_BLOCK
@@ -82,6 +163,21 @@ class Follower:
         self.q, self.qd = q, np.zeros(9)
         self.tau = np.zeros(9)
         self.wrench_ext = np.zeros(6)
+        self._tau_ext = np.zeros(ARM_DOF)
+        safety, imp, obs = self.config.safety, self.impedance, self.observer
+        self._gains = np.concatenate(
+            [
+                imp.stiffness,
+                imp.damping,
+                imp.limit,
+                np.asarray(safety.max_joint_torque, dtype=float),
+                obs.joint_damping,
+                [imp.max_delta, self._finger_kp, self._finger_kd, self._finger_max],
+                [obs.gain, obs.dt, safety.max_force, safety.max_torque],
+            ]
+        )
+        self._qpos, self._qvel = d.qpos[:9], d.qvel[:9]  # views: MjData never reallocates
+        self._ctrl = d.ctrl[:9]
 
     @property
     def time(self) -> float:
@@ -89,8 +185,8 @@ class Follower:
 
     @property
     def tau_ext(self) -> np.ndarray:
-        """Franka-sign estimated external arm torques, Nm (7,)."""
-        return self.observer.tau_ext
+        """Franka-sign estimated external arm torques, Nm (7,) (a new array every step)."""
+        return self._tau_ext
 
     def command(self, q_des: np.ndarray, gripper: float) -> None:
         """Set the desired arm joints (7,) rad and the finger opening, m per finger (0..0.04)."""
@@ -105,27 +201,18 @@ class Follower:
             self._noise_index = 0
         i = self._noise_index
         self._noise_index += 1
-        self.q = self.data.qpos[:9] + self._q_noise[i]
-        self.qd = self.data.qvel[:9] + self._v_noise[i]
+        self.q = self._qpos + self._q_noise[i]
+        self.qd = self._qvel + self._v_noise[i]
 
     def step(self) -> None:
-        """One control and physics step of ``dt`` seconds."""
+        """One control and physics step of ``dt`` seconds.
+
+        One compiled call (:func:`_control_step`) evaluates the pinocchio model's dynamics
+        terms at the measured joints and does the control law and the estimation; pinocchio
+        itself gives the tool Jacobian of the wrench map at 100 Hz.
+        """
         self._measure()
         q, qd, pm, pd = self.q, self.qd, self._pin_model, self._pin_data
-        mass = pin.crba(pm, pd, q)
-        mass[_LOWER] = mass.T[_LOWER]  # pinocchio fills the upper triangle only
-        coriolis = pin.computeCoriolisMatrix(pm, pd, q, qd)
-        gravity = pin.computeGeneralizedGravity(pm, pd, q)
-        nle = coriolis @ qd + gravity
-        target = self.q_des if self._hold is None else self._hold
-        tau = np.empty(9)
-        tau[:ARM_DOF] = self.impedance.torque(target, q[:ARM_DOF], qd[:ARM_DOF], nle[:ARM_DOF])
-        finger = (
-            self._finger_kp * (self.gripper_command - q[ARM_DOF:]) - self._finger_kd * qd[ARM_DOF:]
-        )
-        lim = self._finger_max
-        tau[ARM_DOF:] = np.minimum(np.maximum(finger, -lim), lim) + nle[ARM_DOF:]
-        self.observer.update(mass, coriolis, gravity, qd, tau)
         if self._step_count % WRENCH_MAP_PERIOD == 0:
             jac = pin.computeFrameJacobian(
                 pm, pd, q, self.dynamics.tool_frame, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
@@ -134,12 +221,32 @@ class Follower:
                 jac[:, :ARM_DOF], self.config.observer.wrench_regularisation
             )
         self._step_count += 1
-        tau_ext = self.observer.tau_ext
-        self.wrench_ext = self._wrench_map @ tau_ext
-        if self._hold is None and self.reflex.check(self.time, tau_ext, self.wrench_ext):
+        target = self.q_des if self._hold is None else self._hold
+        obs = self.observer
+        tree = self._tree
+        self.tau, self._tau_ext, self.wrench_ext, over = _control_step(
+            self._gains,
+            tree.floats,
+            tree.ints,
+            tree.gravity,
+            q,
+            qd,
+            np.asarray(target, dtype=float),
+            self.gripper_command,
+            self.impedance.previous,
+            obs.p0,
+            obs.integral,
+            obs.residual,
+            self._wrench_map,
+            self._ctrl,
+        )
+        # The kernel flags a crossed bound; the reflex itself judges and words the event.
+        if (
+            over
+            and self._hold is None
+            and self.reflex.check(self.time, self._tau_ext, self.wrench_ext)
+        ):
             self._hold = q[:ARM_DOF].copy()
-        self.tau = tau
-        self.data.ctrl[:9] = tau
         mujoco.mj_step(self.model, self.data)
 
     def check_finite(self) -> None:

@@ -5,12 +5,44 @@ from __future__ import annotations
 
 import mujoco
 import numpy as np
+from numba import njit
 
 from teleop.config import ARM_DOF, LeaderConfig
 from teleop.panda_model import HAND_BODY, TOOL_FRAME, ToolSpec, panda_spec
+from teleop.small_linalg import nullspace_projector
 
 NULLSPACE_PERIOD = 10
 """Steps between updates of the Jacobian and the null-space projector (100 Hz)."""
+PINV_RCOND = 1e-3
+"""Singular values below this fraction of the largest are dropped from the projector."""
+
+
+@njit(cache=True)
+def _leader_torques(
+    nullspace: np.ndarray,
+    stiffness: float,
+    home: np.ndarray,
+    q: np.ndarray,
+    follower_tau_ext: np.ndarray,
+    gain: float,
+    ctrl: np.ndarray,
+    qfrc_applied: np.ndarray,
+) -> np.ndarray:
+    """Motor torques ``ctrl`` (7,) = feedback + N (k (home - q)); clears ``qfrc_applied`` for
+    the hand's wrench. Returns the feedback torque -k_fb tau_ext (7,), Nm. Compiled: 1 kHz."""
+    n = home.shape[0]
+    feedback = np.empty(n)
+    spring = np.empty(n)
+    for i in range(n):
+        feedback[i] = -gain * follower_tau_ext[i]
+        spring[i] = stiffness * (home[i] - q[i])
+    for i in range(n):
+        s = 0.0
+        for k in range(n):
+            s += nullspace[i, k] * spring[k]
+        ctrl[i] = feedback[i] + s
+    qfrc_applied[:] = 0.0
+    return feedback
 
 
 class Leader:
@@ -40,6 +72,11 @@ class Leader:
         self._nullspace = np.eye(ARM_DOF)
         self._velocity = np.zeros(6)
         self._steps = 0
+        d = self.data  # views: MjData never reallocates
+        self._site_xpos, self._site_xmat = d.site_xpos[self._site], d.site_xmat[self._site]
+        self._qpos, self._ctrl, self._qfrc = d.qpos[:ARM_DOF], d.ctrl[:ARM_DOF], d.qfrc_applied
+        body = int(self.model.site_bodyid[self._site])
+        self._cvel, self._root_com = d.cvel[body], d.subtree_com[self.model.body_rootid[body]]
 
     def reset(self, q_home: np.ndarray) -> None:
         mujoco.mj_resetData(self.model, self.data)
@@ -53,26 +90,44 @@ class Leader:
 
     @property
     def q(self) -> np.ndarray:
-        """Leader arm joints, rad (7,): the follower's desired joints."""
-        return self.data.qpos[:ARM_DOF]
+        """Leader arm joints, rad (7,): the follower's desired joints (a view of the state)."""
+        return self._qpos
 
     @property
     def tool_position(self) -> np.ndarray:
-        """Tool point, m (3,), base frame."""
-        return self.data.site_xpos[self._site]
+        """Tool point, m (3,), base frame (a view of the state)."""
+        return self._site_xpos
 
     @property
     def tool_rotation(self) -> np.ndarray:
         """Tool orientation (3, 3), base frame."""
-        return self.data.site_xmat[self._site].reshape(3, 3)
+        return self._site_xmat.reshape(3, 3)
+
+    @property
+    def tool_rotation_flat(self) -> np.ndarray:
+        """Tool orientation, row-major (9,), base frame (a view of the state)."""
+        return self._site_xmat
+
+    def tool_velocity(self) -> np.ndarray:
+        """MuJoCo's [w, v] of the tool point (6,), rad/s and m/s, base frame; one buffer,
+        overwritten by the next call."""
+        mujoco.mj_objectVelocity(
+            self.model, self.data, mujoco.mjtObj.mjOBJ_SITE, self._site, self._velocity, 0
+        )
+        return self._velocity
+
+    @property
+    def tool_velocity_terms(self) -> tuple[np.ndarray, np.ndarray]:
+        """What :meth:`tool_velocity` is made of, as views of the state: the tool body's
+        ``cvel`` (6,), [w, v] at the subtree centre of mass, and that centre (3,), m. The tool
+        velocity is [w, v - (tool_position - centre) x w] (``mj_objectVelocity``'s formula)."""
+        return self._cvel, self._root_com
 
     @property
     def tool_twist(self) -> np.ndarray:
         """[v, w] of the tool point (6,), m/s and rad/s, base frame."""
-        mujoco.mj_objectVelocity(
-            self.model, self.data, mujoco.mjtObj.mjOBJ_SITE, self._site, self._velocity, 0
-        )
-        return np.concatenate([self._velocity[3:], self._velocity[:3]])
+        velocity = self.tool_velocity()
+        return np.concatenate([velocity[3:], velocity[:3]])
 
     @property
     def jacobian(self) -> np.ndarray:
@@ -81,8 +136,8 @@ class Leader:
 
     def _refresh_jacobian(self) -> None:
         mujoco.mj_jacSite(self.model, self.data, self._jac[:3], self._jac[3:], self._site)
-        jac = self.jacobian
-        self._nullspace = np.eye(ARM_DOF) - jac.T @ np.linalg.pinv(jac, rcond=1e-3).T
+        # N = I - J^T pinv(J)^T = I - pinv(J) J, compiled (NumPy's pinv costs 20-30 us here).
+        self._nullspace = nullspace_projector(self.jacobian, PINV_RCOND)
 
     def servo(self, q: np.ndarray, follower_tau_ext: np.ndarray) -> None:
         """Shared control, passive hand: a stiff position servo puts the leader at ``q`` (7,)
@@ -108,23 +163,28 @@ class Leader:
     def step(self, hand_wrench: np.ndarray, follower_tau_ext: np.ndarray) -> None:
         """Advance one step with the hand wrench (6,) and the follower's tau_ext_hat (7,)."""
         self.hand_wrench = hand_wrench
-        # tau_ext_hat is what the follower exerts on the scene; the operator must feel the
-        # scene pushing back, hence the minus sign.
-        self.feedback_torque = -self.config.feedback_gain * follower_tau_ext
         if self._steps % NULLSPACE_PERIOD == 0:
             self._refresh_jacobian()
         self._steps += 1
-        posture = self._nullspace @ (self.config.nullspace_stiffness * (self._home - self.q))
-        d = self.data
-        d.qfrc_applied[:] = 0.0
+        # tau_ext_hat is what the follower exerts on the scene; the operator must feel the
+        # scene pushing back, hence the minus sign (in the kernel, with the posture spring).
+        self.feedback_torque = _leader_torques(
+            self._nullspace,
+            self.config.nullspace_stiffness,
+            self._home,
+            self._qpos,
+            np.asarray(follower_tau_ext, dtype=float),
+            self.config.feedback_gain,
+            self._ctrl,
+            self._qfrc,
+        )
         mujoco.mj_applyFT(
             self.model,
-            d,
+            self.data,
             hand_wrench[:3],
             hand_wrench[3:],
-            self.tool_position,
+            self._site_xpos,
             self._hand,
-            d.qfrc_applied,
+            self._qfrc,
         )
-        d.ctrl[:ARM_DOF] = self.feedback_torque + posture
-        mujoco.mj_step(self.model, d)
+        mujoco.mj_step(self.model, self.data)

@@ -7,10 +7,12 @@ never reads the simulator's contact forces or the hidden contact parameters.
 
 from __future__ import annotations
 
+import math
 from collections import deque
 from enum import StrEnum
 
 import numpy as np
+from numba import njit
 
 from teleop.leader import Leader
 from teleop.observer import wrench_from_torques
@@ -57,6 +59,48 @@ class Phase(StrEnum):
     DONE = "done"
 
 
+@njit(cache=True)
+def _hand_wrench(
+    t: float,
+    tremor_amp: np.ndarray,
+    tremor_omega: np.ndarray,
+    tremor_phase: np.ndarray,
+    target: np.ndarray,
+    rotation: np.ndarray,
+    position: np.ndarray,
+    rotation_flat: np.ndarray,
+    cvel: np.ndarray,
+    root_com: np.ndarray,
+) -> np.ndarray:
+    """The hand's spring-damper wrench (6,), N and Nm: towards ``target`` (3,) plus tremor and
+    the held ``rotation`` (3, 3), from the leader tool's position (3,), rotation (9,), row-major,
+    and velocity terms (:attr:`Leader.tool_velocity_terms`). Compiled: it runs at 1 kHz."""
+    # The tool's [w, v], as mj_objectVelocity computes it (bitwise: the same operations).
+    d0, d1, d2 = position[0] - root_com[0], position[1] - root_com[1], position[2] - root_com[2]
+    velocity = np.empty(6)
+    velocity[0], velocity[1], velocity[2] = cvel[0], cvel[1], cvel[2]
+    velocity[3] = cvel[3] - (d1 * cvel[2] - d2 * cvel[1])
+    velocity[4] = cvel[4] - (d2 * cvel[0] - d0 * cvel[2])
+    velocity[5] = cvel[5] - (d0 * cvel[1] - d1 * cvel[0])
+    wrench = np.empty(6)
+    for i in range(3):
+        tremor = tremor_amp[i] * math.sin(tremor_omega[i] * t + tremor_phase[i])
+        wrench[i] = HAND_STIFFNESS * (target[i] + tremor - position[i])
+        wrench[i] -= HAND_DAMPING * velocity[3 + i]
+    r = np.empty((3, 3))  # r = rotation @ current^T
+    for i in range(3):
+        for j in range(3):
+            r[i, j] = (
+                rotation[i, 0] * rotation_flat[3 * j]
+                + rotation[i, 1] * rotation_flat[3 * j + 1]
+                + rotation[i, 2] * rotation_flat[3 * j + 2]
+            )
+    axis = (0.5 * (r[2, 1] - r[1, 2]), 0.5 * (r[0, 2] - r[2, 0]), 0.5 * (r[1, 0] - r[0, 1]))
+    for i in range(3):
+        wrench[3 + i] = HAND_ROT_STIFFNESS * axis[i] - HAND_ROT_DAMPING * velocity[i]
+    return wrench
+
+
 def _min_jerk(s: float) -> float:
     s = min(max(s, 0.0), 1.0)
     return s * s * s * (10.0 - 15.0 * s + 6.0 * s * s)
@@ -90,6 +134,8 @@ class ScriptedOperator:
         """N, Nm: the wrench the operator feels at its hand (what the leader pushes back with)."""
         self.force_aim = 0.0
         self._path = plan.path_array()
+        self._segments: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+        """(path, its segments, their lengths), cached for :meth:`_along_path`."""
         self._path_s = 0.0
         self._passes = 1
         self._phase_start = 0.0
@@ -129,7 +175,8 @@ class ScriptedOperator:
         plan = self.plan
         self.felt = wrench_from_torques(leader.jacobian, leader.feedback_torque, 1e-6)
         normal = float(self.felt[2])
-        above = np.asarray(plan.above) + np.r_[self._aim_offset, 0.0]
+        above = np.array(plan.above, dtype=float)  # plus the aim offset in x, y (np.r_: 6 us)
+        above[:2] += self._aim_offset
         elapsed = t - self._phase_start
         if self.phase is Phase.APPROACH:
             s = _min_jerk(elapsed / self._approach_time)
@@ -175,7 +222,7 @@ class ScriptedOperator:
     ) -> None:
         plan = self.plan
         error = self.force_aim - normal
-        self._target[2] -= float(np.clip(self._force_gain * error, -0.08, 0.08)) * dt
+        self._target[2] -= min(max(self._force_gain * error, -0.08), 0.08) * dt
         done = cue >= plan.done_cue
         if len(self._path) > 1:
             settled = t - self._phase_start > 0.4 and abs(error) < 0.3 * self.force_aim
@@ -237,8 +284,10 @@ class ScriptedOperator:
         return False
 
     def _along_path(self, s: float) -> tuple[np.ndarray, bool]:
-        seg = np.diff(self._path, axis=0)
-        lengths = np.linalg.norm(seg, axis=1)
+        if self._segments is None or self._segments[0] is not self._path:
+            seg = np.diff(self._path, axis=0)  # once per pass, not at 100 Hz
+            self._segments = (self._path, seg, np.linalg.norm(seg, axis=1))
+        _, seg, lengths = self._segments
         for start, d, length in zip(self._path[:-1], seg, lengths, strict=True):
             if s <= length:
                 return start + d * (s / max(length, 1e-9)), False
@@ -247,13 +296,14 @@ class ScriptedOperator:
 
     def hand_wrench(self, t: float, leader: Leader) -> np.ndarray:
         """The hand's spring-damper wrench on the leader's tool point (6,), N and Nm."""
-        tremor = self._tremor_amp * np.sin(self._tremor_omega * t + self._tremor_phase)
-        twist = leader.tool_twist
-        rot = leader.tool_rotation
-        r = self._rotation @ rot.T
-        axis = 0.5 * np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]])
-        wrench = np.empty(6)
-        wrench[:3] = HAND_STIFFNESS * (self._target + tremor - leader.tool_position)
-        wrench[:3] -= HAND_DAMPING * twist[:3]
-        wrench[3:] = HAND_ROT_STIFFNESS * axis - HAND_ROT_DAMPING * twist[3:]
-        return wrench
+        return _hand_wrench(
+            t,
+            self._tremor_amp,
+            self._tremor_omega,
+            self._tremor_phase,
+            np.asarray(self._target, dtype=float),
+            self._rotation,
+            leader.tool_position,
+            leader.tool_rotation_flat,
+            *leader.tool_velocity_terms,
+        )

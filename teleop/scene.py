@@ -24,13 +24,17 @@ def _look_at_quat(eye: np.ndarray, target: np.ndarray) -> list[float]:
     return quat.tolist()
 
 
-def scene_spec(tool: ToolSpec) -> mujoco.MjSpec:
-    """Follower scene without task objects: robot, table, light, cameras ``left`` and ``wrist``."""
+def scene_spec(tool: ToolSpec, offscreen: tuple[int, int] = (1280, 960)) -> mujoco.MjSpec:
+    """Follower scene without task objects: robot, table, light, cameras ``left`` and ``wrist``.
+
+    ``offscreen`` (width, height), px: the offscreen framebuffer, at least the largest image
+    rendered from it. llvmpipe clears all of it for every frame: both 224x224 cameras took
+    2.2 ms in a 224x224 buffer against 2.8 ms in a 1280x960 one, for the same pixels.
+    """
     spec = panda_spec(tool, collide=True)
     spec.visual.quality.shadowsize = 0
     spec.visual.quality.offsamples = 0
-    spec.visual.global_.offwidth = 1280
-    spec.visual.global_.offheight = 960
+    spec.visual.global_.offwidth, spec.visual.global_.offheight = offscreen
     spec.visual.headlight.ambient = [0.35, 0.35, 0.35]
     world = spec.worldbody
     world.add_light(pos=[0.5, 0.0, 1.5], dir=[0.0, 0.0, -1.0], castshadow=False)

@@ -62,7 +62,8 @@ class Episode:
         self.seed = seed
         variation_rng, operator_rng, noise_seed = episode_rngs(seed)
         self.variation: TaskVariation = self.task.sample(variation_rng)
-        spec = scene_spec(self.task.tool)
+        camera = self.config.camera
+        spec = scene_spec(self.task.tool, offscreen=(camera.width, camera.height))
         spec.option.timestep = self.config.timestep
         self.task.build(spec, self.variation)
         self.model = spec.compile()

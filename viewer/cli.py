@@ -3,29 +3,60 @@
 from __future__ import annotations
 
 import argparse
+import sys
 import time
 from pathlib import Path
 
+from dataset.lerobot_root import require_dataset
 from recorder.reader import episode_files
-from teleop.errors import ConfigError
-from viewer.dataset_view import save_dataset_view
-from viewer.plot import plot_profiles
-from viewer.profiles import z_profile
-from viewer.view import ViewMode, default_mode, live_view, load_episodes, save_view
+from teleop.errors import ConfigError, require_output
+from viewer.completeness import dataset_episode_incompleteness, incompleteness
+
+# Rerun and matplotlib load inside the commands: a refused path or flag returns at once.
+
+
+def _warn(command: str, what: object, note: str) -> None:
+    """One line on stderr; the command still succeeds."""
+    if note:
+        print(f"vtb {command}: warning: {what}: {note}", file=sys.stderr)
+
+
+def _cmd_view_dataset(args: argparse.Namespace) -> int:
+    if args.episodes:
+        raise ConfigError(
+            "--dataset ROOT shows an exported episode: give it or EPISODE.mcap files, not both"
+        )
+    if args.serve or args.spawn:
+        raise ConfigError("--dataset ROOT only saves an .rrd (--save OUT.rrd), no --serve/--spawn")
+    if args.episode < 0:
+        raise ConfigError(f"--episode must be 0 or more, got {args.episode}")
+    out = Path(args.save or f"{Path(args.dataset).name}_episode_{args.episode:06d}.rrd")
+    require_output("--save", out)
+    total = require_dataset(args.dataset).get("total_episodes")
+    if isinstance(total, int) and args.episode >= total:
+        raise ConfigError(f"--episode must be in 0..{total - 1}, got {args.episode}")
+    from viewer.dataset_view import save_dataset_view
+
+    keys = save_dataset_view(args.dataset, args.episode, out, repo_id=args.repo_id)
+    note = dataset_episode_incompleteness(Path(args.dataset), args.episode)
+    _warn("view", f"{args.dataset} episode {args.episode}", note)
+    print(
+        f"wrote {out}: {len(keys)} scalar columns ({', '.join(keys)}) and the videos; "
+        f"open it with: uv run rerun {out}"
+    )
+    return 0
 
 
 def _cmd_view(args: argparse.Namespace) -> int:
     if args.dataset is not None:
-        out = Path(args.save or f"{Path(args.dataset).name}_episode_{args.episode:06d}.rrd")
-        keys = save_dataset_view(args.dataset, args.episode, out, repo_id=args.repo_id)
-        print(
-            f"wrote {out}: {len(keys)} scalar columns ({', '.join(keys)}) and the videos; "
-            f"open it with: uv run rerun {out}"
-        )
-        return 0
+        return _cmd_view_dataset(args)
     if not args.episodes:
         raise ConfigError("give one or more EPISODE.mcap files (or --dataset ROOT)")
-    episodes = load_episodes(episode_files(args.episodes))
+    if args.save:
+        require_output("--save", args.save)
+    files = episode_files(args.episodes, require=True)
+    from viewer.view import ViewMode, default_mode, live_view, load_episodes, save_view
+
     mode = (
         ViewMode.SAVE
         if args.save
@@ -35,8 +66,13 @@ def _cmd_view(args: argparse.Namespace) -> int:
         if args.spawn
         else default_mode()
     )
+    episodes = load_episodes(files)
+    out = Path(args.save or f"{episodes[0].episode_id}.rrd")
+    if mode is ViewMode.SAVE and not args.save:
+        require_output("--save", out)  # the default name, next to the current folder
+    for episode in episodes:
+        _warn("view", episode.path, incompleteness(episode))
     if mode is ViewMode.SAVE:
-        out = Path(args.save or f"{episodes[0].episode_id}.rrd")
         start = time.perf_counter()
         save_view(episodes, out)
         print(
@@ -53,8 +89,17 @@ def _cmd_view(args: argparse.Namespace) -> int:
 
 
 def _cmd_plot(args: argparse.Namespace) -> int:
-    episodes = load_episodes(episode_files(args.episodes))
-    out = plot_profiles([z_profile(e) for e in episodes], Path(args.out), args.title)
+    out = require_output("--out", args.out)
+    files = episode_files(args.episodes, require=True)
+    from viewer.view import load_episodes
+
+    episodes = load_episodes(files)
+    from viewer.plot import plot_profiles  # matplotlib: after the inputs are read
+    from viewer.profiles import z_profile
+
+    for episode in episodes:
+        _warn("plot", episode.path, incompleteness(episode))
+    out = plot_profiles([z_profile(e) for e in episodes], out, args.title)
     print(f"wrote {out}")
     return 0
 

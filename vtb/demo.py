@@ -16,9 +16,6 @@ from teleop.cli import describe
 from teleop.errors import OutputExistsError
 from teleop.session import Episode
 from teleop.tasks.registry import DEFAULT_TASK, TASKS
-from viewer.plot import plot_profiles
-from viewer.profiles import z_profile
-from viewer.view import save_view
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:
@@ -61,6 +58,10 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     )
     for name, frames in recorded.images.items():
         (work / f"{name}_at_peak_offset.jpg").write_bytes(frames[k])
+    from viewer.plot import plot_profiles  # matplotlib and Rerun load only for the demo
+    from viewer.profiles import z_profile
+    from viewer.view import save_view
+
     plot_profiles([z_profile(recorded)], work / "z_profile.png")
     save_view([recorded], work / f"{mcap_path.stem}.rrd")
     work.rename(out)

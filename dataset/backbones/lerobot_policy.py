@@ -26,12 +26,12 @@ SUMMARY = "vtb_backbone.json"
 
 class LeRobotBackbone(Backbone):
     def __init__(self, path: str | Path, device: str = "cpu") -> None:
+        self.path = Path(path)
+        if not (self.path / "config.json").is_file():  # before lerobot loads (seconds)
+            raise InputFileError(self.path, "not a lerobot policy checkpoint (no config.json)")
         from lerobot.configs.policies import PreTrainedConfig
         from lerobot.policies.factory import get_policy_class, make_pre_post_processors
 
-        self.path = Path(path)
-        if not (self.path / "config.json").is_file():
-            raise InputFileError(self.path, "not a lerobot policy checkpoint (no config.json)")
         try:
             config = PreTrainedConfig.from_pretrained(self.path)
             config.device = device

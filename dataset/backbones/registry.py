@@ -30,7 +30,14 @@ def _build() -> Registry[BackboneFactory]:
 BACKBONE_KINDS: Registry[BackboneFactory] = _build()
 
 
+def backbone_factory(spec: str) -> tuple[BackboneFactory, str]:
+    """(the factory of the spec's kind, its argument), loading nothing: an unknown kind is
+    refused (UnknownNameError listing the kinds) before any slow check or load."""
+    kind, _, argument = spec.partition(":")
+    return BACKBONE_KINDS.create(kind), argument
+
+
 def make_backbone(spec: str) -> Backbone:
     """``lerobot:PATH`` (any lerobot policy checkpoint directory) or ``hold[:H]``."""
-    kind, _, argument = spec.partition(":")
-    return BACKBONE_KINDS.create(kind)(argument)
+    factory, argument = backbone_factory(spec)
+    return factory(argument)

@@ -76,10 +76,10 @@ def _descends(model: mujoco.MjModel, body: int, root: int) -> bool:
 
 def touching(data: mujoco.MjData, robot: RobotGeoms, geoms: frozenset[int]) -> bool:
     """True if any robot geom is in contact with any of ``geoms``."""
-    for i in range(data.ncon):
-        c = data.contact[i]
-        g1, g2 = int(c.geom1), int(c.geom2)
-        if (g1 in geoms and g2 in robot.ids) or (g2 in geoms and g1 in robot.ids):
+    ids = robot.ids
+    # One array of all the pairs: building a struct view per contact costs about 1 us each.
+    for g1, g2 in data.contact.geom.tolist():
+        if (g1 in geoms and g2 in ids) or (g2 in geoms and g1 in ids):
             return True
     return False
 

@@ -39,14 +39,16 @@ class BoardMonitor(TaskMonitor):
         )
         self._wiped = np.zeros(len(self._cells))
         self._shown_clean = np.zeros(len(self._cells), dtype=bool)
+        self._fraction, self._all_clean = 0.0, False
+        """Share of cells clean, and all clean: recounted when a wipe changes them."""
         self._loose = False
         self._force = np.zeros(6)
 
     def _normal_force(self, data: mujoco.MjData) -> float:
         total = 0.0
-        for i in range(data.ncon):
-            c = data.contact[i]
-            if {int(c.geom1), int(c.geom2)} == {self._eraser, self._board}:
+        pair = {self._eraser, self._board}
+        for i, (g1, g2) in enumerate(data.contact.geom.tolist()):
+            if {g1, g2} == pair:
                 mujoco.mj_contactForce(self._model, data, i, self._force)
                 total += self._force[0]
         return total
@@ -59,17 +61,19 @@ class BoardMonitor(TaskMonitor):
             local = (self._centres - pad) @ rot  # cell centres in the pad's axes
             under = (np.abs(local[:, 0]) < ERASER_HALF[0]) & (np.abs(local[:, 1]) < ERASER_HALF[1])
             self._wiped[under] += self._period
-        clean = self._wiped >= WIPE_TIME
-        for i in np.nonzero(clean & ~self._shown_clean)[0]:
-            self._model.geom_rgba[self._cells[i]][3] = 0.0  # the cameras see it cleaned
-        self._shown_clean = clean
-        fraction = float(clean.mean())
+            # Cells change only while wiping: recount them then (100 Hz, NumPy costs us).
+            clean = self._wiped >= WIPE_TIME
+            for i in np.nonzero(clean & ~self._shown_clean)[0]:
+                self._model.geom_rgba[self._cells[i]][3] = 0.0  # the cameras see it cleaned
+            self._shown_clean = clean
+            self._fraction, self._all_clean = float(clean.mean()), bool(clean.all())
+        fraction = self._fraction
         self._loose |= fraction > LOOSE_FRACTION
         return TaskProgress(
             phase_cue=fraction,
             contact=touching(data, self._robot, self._boardset),
             loose=self._loose,
-            strict=bool(clean.all()),
+            strict=self._all_clean,
         )
 
 

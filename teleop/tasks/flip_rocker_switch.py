@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import mujoco
 import numpy as np
 
@@ -31,9 +33,10 @@ class RockerMonitor(TaskMonitor):
         self._contacted = False
 
     def apply(self, data: mujoco.MjData) -> None:
-        # The detent pushes the rocker to whichever end is nearer: two stable states.
-        tilt = data.qpos[self._qadr] - THROW
-        data.qfrc_applied[self._vadr] = self._torque * np.tanh(tilt / 0.02)
+        # The detent pushes the rocker to whichever end is nearer: two stable states. Plain
+        # floats: NumPy's scalar path costs microseconds a call, and this runs at 1 kHz.
+        tilt = float(data.qpos[self._qadr]) - THROW
+        data.qfrc_applied[self._vadr] = self._torque * math.tanh(tilt / 0.02)
 
     def update(self, data: mujoco.MjData) -> TaskProgress:
         angle = float(data.qpos[self._qadr]) - THROW  # tilt from the centre

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import mujoco
@@ -89,10 +90,21 @@ class SlideClick:
         j = model.joint(joint)
         self._qadr, self._vadr = int(model.jnt_qposadr[j.id]), int(model.jnt_dofadr[j.id])
         self.slide = slide
+        self._click_q = -slide.click_depth if slide.click_travel > 0.0 else -math.inf
+        """Joint position where the click starts: above it the added force is 0."""
+        self._data: mujoco.MjData | None = None
+
+    def _views(self, data: mujoco.MjData) -> tuple[np.ndarray, np.ndarray]:
+        # Views of the one MjData this runs on, made once: each attribute access builds one.
+        if data is not self._data:
+            self._data, self._qpos, self._qfrc = data, data.qpos, data.qfrc_applied
+        return self._qpos, self._qfrc
 
     def apply(self, data: mujoco.MjData) -> None:
-        data.qfrc_applied[self._vadr] = self.slide.click_force(float(data.qpos[self._qadr]))
+        qpos, qfrc = self._views(data)
+        q = float(qpos[self._qadr])
+        qfrc[self._vadr] = 0.0 if q >= self._click_q else self.slide.click_force(q)
 
     def depth(self, data: mujoco.MjData) -> float:
         """m below the top."""
-        return float(np.clip(-data.qpos[self._qadr], 0.0, self.slide.stroke))
+        return min(max(-float(self._views(data)[0][self._qadr]), 0.0), self.slide.stroke)

@@ -139,6 +139,8 @@ def test_bad_input(recordings, tmp_path) -> None:
 
 def test_failed_episodes_are_skipped_unless_asked(recordings, tmp_path) -> None:
     lines: list[str] = []
-    with pytest.raises(VtbError):  # short recordings never reach strict success
+    with pytest.raises(VtbError) as refused:  # short recordings never reach strict success
         export([recordings], tmp_path / "c", log=lines.append, progress=False)
-    assert len(lines) == 3 and all("failed episode" in line for line in lines)
+    # Nothing to export: the reasons go into the one error, not into separate lines.
+    assert lines == []
+    assert "failed episode" in str(refused.value) and "2 more files skipped" in str(refused.value)

@@ -46,8 +46,10 @@ def rewrite(
     *,
     rename_schema: dict | None = None,
     drop_topics: tuple[str, ...] = (),
+    metadata: dict[str, dict[str, str]] | None = None,
 ) -> None:
-    """Copy ``src`` to ``dst`` through ``transform`` (None drops a message)."""
+    """Copy ``src`` to ``dst`` through ``transform`` (None drops a message); ``metadata``
+    updates fields of the named metadata records."""
     contents = read_contents(src)
     with open(dst, "wb") as f:
         w = McapWriter(f)
@@ -68,7 +70,7 @@ def rewrite(
             if out is not None:
                 w.add_message(cids[m.channel_id], out.log_time, out.data, out.publish_time)
         for name, data in contents.metadata.items():
-            w.add_metadata(name, data)
+            w.add_metadata(name, {**data, **(metadata or {}).get(name, {})})
         w.finish()
 
 

@@ -1,0 +1,47 @@
+"""Keep the libraries an export drives from printing: encoder statistics always, and with
+``quiet`` also Hugging Face ``datasets`` progress bars, lerobot's log records and warnings."""
+
+from __future__ import annotations
+
+import logging
+import warnings
+from collections.abc import Iterator
+from contextlib import contextmanager
+
+LOGGERS = ("lerobot", "datasets", "huggingface_hub", "libav", "PIL")
+"""Python loggers silenced below ERROR while a quiet export runs."""
+
+
+def silence_encoder() -> None:
+    """libx264 / SVT-AV1 print statistics through FFmpeg's own callback, which lerobot
+    restores after each video (``av.logging.restore_default_callback``): raise that
+    callback's threshold to errors. Process-wide, like the callback itself."""
+    import av
+
+    av.logging.set_libav_level(av.logging.ERROR)
+
+
+@contextmanager
+def library_noise(quiet: bool) -> Iterator[None]:
+    """Silence the encoder; with ``quiet`` also progress bars, logs below ERROR, warnings.
+    Restores the loggers' levels and the progress bars afterwards."""
+    silence_encoder()
+    if not quiet:
+        yield
+        return
+    import datasets
+
+    bars = datasets.is_progress_bar_enabled()
+    levels = {name: logging.getLogger(name).level for name in LOGGERS}
+    datasets.disable_progress_bars()
+    for name in LOGGERS:
+        logging.getLogger(name).setLevel(logging.ERROR)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            yield
+    finally:
+        for name, level in levels.items():
+            logging.getLogger(name).setLevel(level)
+        if bars:
+            datasets.enable_progress_bars()

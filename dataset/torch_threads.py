@@ -1,0 +1,43 @@
+"""How many threads torch may use: the cores this process really has, shared by its workers.
+
+torch's default is one thread per core of the machine, whatever the process's CPU affinity
+(a container, ``taskset``, a batch scheduler) and however many sibling processes run beside
+it. Oversubscribed, its OpenMP threads wait on each other: ``vtb train-backbone`` fell from
+about 12 to about 1 step/s beside one busy process. Every command that runs torch calls
+:func:`use_torch_threads` at its entry, and every worker process it starts does so with the
+worker count. It lives in ``dataset/``, the lowest layer that runs torch (``vtb residuals``).
+The other half of the cure is set by ``teleop`` before torch loads: ``OMP_WAIT_POLICY=PASSIVE``,
+so that threads whose core is taken sleep at a barrier instead of spinning against it.
+"""
+
+from __future__ import annotations
+
+import os
+
+import torch
+
+
+def cores_available() -> int:
+    """CPU cores this process may run on (its affinity mask, not the machine's core count)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # no affinity on this platform
+        return max(1, os.cpu_count() or 1)
+
+
+def threads_per_worker(workers: int | None = 1, cores: int | None = None) -> int:
+    """max(1, cores // workers): each of ``workers`` processes sharing ``cores`` cores (default
+    :func:`cores_available`) gets an equal whole share. ``workers`` None means one worker per
+    core, as a Ray task that reserved one CPU of a node: 1 thread."""
+    if workers is None:
+        return 1
+    if workers < 1:
+        raise ValueError(f"workers must be at least 1, got {workers}")
+    return max(1, (cores_available() if cores is None else cores) // workers)
+
+
+def use_torch_threads(workers: int | None = 1) -> int:
+    """Set torch's intra-op thread count for one of ``workers`` processes; returns it."""
+    threads = threads_per_worker(workers)
+    torch.set_num_threads(threads)
+    return threads

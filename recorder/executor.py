@@ -1,0 +1,198 @@
+"""Where episodes and trials run: a local process pool (the default) or Ray tasks.
+
+One small abstraction for everything that fans out (``vtb record``, ``vtb eval``, the study):
+``map_unordered(fn, jobs)`` yields ``fn(job)`` as each job finishes. ``fn`` and its jobs must
+pickle (``fn`` a module-level function) and each job writes its own output where the driver
+says; results come back to the driver. A job may run twice (Ray retries a failed or preempted
+task once), so it must be safe to start again: the recorder's and the evaluation's jobs remove
+the ``.partial`` file an earlier attempt left (the driver refused existing ones before any job
+started) and write a new one, renamed only when it is complete. The Ray executor is in
+:mod:`recorder.ray_executor`, imported only when asked for.
+"""
+
+from __future__ import annotations
+
+import argparse
+import multiprocessing as mp
+from collections.abc import Callable, Iterator, Sequence
+from enum import StrEnum
+from typing import Any, TypeVar
+
+from teleop.errors import ConfigError, VtbError
+
+J = TypeVar("J")
+R = TypeVar("R")
+
+RETRIES = 1
+"""A failed or preempted Ray task is run once more, then reported."""
+
+
+class ExecutorKind(StrEnum):
+    PROCESS = "process"
+    """A pool of spawned processes on this machine (the default)."""
+    RAY = "ray"
+    """Ray tasks: a local Ray, or an existing cluster (``--ray-address``)."""
+
+
+class JobsFailed(VtbError):
+    """Jobs that failed on every attempt; what they left is marked incomplete (``.partial``)."""
+
+    def __init__(self, failures: Sequence[tuple[str, str]]) -> None:
+        self.failures = list(failures)
+        shown = "; ".join(f"{label}: {problem}" for label, problem in self.failures)
+        super().__init__(
+            f"{len(self.failures)} job(s) failed after {RETRIES} retry: {shown} "
+            "(their files, if any, stay .partial)"
+        )
+
+
+class Executor:
+    """Runs jobs; the base class runs them here, one after the other."""
+
+    kind: ExecutorKind = ExecutorKind.PROCESS
+    streams_progress = False
+    """Whether :func:`report_progress` calls inside jobs reach ``on_progress`` while they run."""
+
+    def __init__(self, workers: int = 1) -> None:
+        if workers < 1:
+            raise ConfigError(f"--workers must be at least 1, got {workers}")
+        self.workers = workers
+
+    @property
+    def workers_per_machine(self) -> int | None:
+        """Jobs that run at once on one machine (each job's share of its cores); None: one per
+        core (a Ray cluster's task reserves one CPU)."""
+        return self.workers
+
+    def map_unordered(
+        self,
+        fn: Callable[[J], R],
+        jobs: Sequence[J],
+        *,
+        setup: Callable[..., None] | None = None,
+        setup_args: tuple = (),
+        on_progress: Callable[[float], None] | None = None,
+        label: Callable[[J], str] = repr,
+    ) -> Iterator[R]:
+        """Yield ``fn(job)`` for every job, in the order they finish. ``setup(*setup_args)``
+        runs once in each process before its first job (to load a model once, not per job).
+        ``label`` names a job in error reports."""
+        if setup is not None:
+            setup(*setup_args)
+        for job in jobs:
+            yield fn(job)
+
+    def run(self, fn: Callable[..., R], *args: Any, gpus: int = 0, **kwargs: Any) -> R:
+        """``fn(*args, **kwargs)`` once, where ``gpus`` GPUs are if the executor has them, else
+        here (see :meth:`has_gpus`)."""
+        return fn(*args, **kwargs)
+
+    def has_gpus(self, gpus: int = 1) -> bool:
+        """Whether :meth:`run` with ``gpus`` runs on GPUs of its own (a Ray cluster's)."""
+        return False
+
+    def close(self) -> None:
+        """Release what the executor started."""
+
+    def __enter__(self) -> Executor:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+_progress_queue: Any = None
+
+
+def report_progress(value: float) -> None:
+    """From inside a job: hand ``value`` to the driver's ``on_progress`` (dropped where the
+    executor does not stream progress)."""
+    if _progress_queue is not None:
+        _progress_queue.put(value)
+
+
+def _init_process(queue: Any, setup: Callable[..., None] | None, setup_args: tuple) -> None:
+    global _progress_queue
+    _progress_queue = queue
+    if setup is not None:
+        setup(*setup_args)
+
+
+class ProcessExecutor(Executor):
+    """A pool of ``workers`` spawned processes (each makes its own GL context) per map. The
+    recorder and the evaluation run one worker's jobs in their own process instead
+    (:func:`runs_here`)."""
+
+    streams_progress = True
+
+    def map_unordered(
+        self,
+        fn: Callable[[J], R],
+        jobs: Sequence[J],
+        *,
+        setup: Callable[..., None] | None = None,
+        setup_args: tuple = (),
+        on_progress: Callable[[float], None] | None = None,
+        label: Callable[[J], str] = repr,
+    ) -> Iterator[R]:
+        if not jobs:
+            return
+        ctx = mp.get_context("spawn")
+        queue = ctx.Queue() if on_progress is not None else None
+
+        def drain() -> None:
+            while queue is not None and not queue.empty():
+                on_progress(queue.get())  # type: ignore[misc]
+
+        size = min(self.workers, len(jobs))
+        with ctx.Pool(size, initializer=_init_process, initargs=(queue, setup, setup_args)) as pool:
+            pending = pool.imap_unordered(fn, jobs)
+            for _ in range(len(jobs)):
+                while True:
+                    try:
+                        result = pending.next(timeout=0.2)
+                        break
+                    except mp.TimeoutError:
+                        drain()
+                drain()
+                yield result
+            drain()
+
+
+def runs_here(executor: Executor) -> bool:
+    """Whether a caller should run the jobs itself, one after the other: one local worker."""
+    return executor.kind is ExecutorKind.PROCESS and executor.workers == 1
+
+
+def make_executor(kind: str, workers: int, ray_address: str | None = None) -> Executor:
+    """The executor a command asked for; ``--ray-address`` needs ``--executor ray``."""
+    kind = ExecutorKind(kind)
+    if ray_address is not None and kind is not ExecutorKind.RAY:
+        raise ConfigError("--ray-address needs --executor ray")
+    if kind is ExecutorKind.RAY:
+        from recorder.ray_executor import RayExecutor
+
+        return RayExecutor(workers, ray_address)
+    return ProcessExecutor(workers)
+
+
+def add_executor_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--executor`` and ``--ray-address``, the same on every command that fans out."""
+    parser.add_argument(
+        "--executor",
+        choices=[k.value for k in ExecutorKind],
+        default=ExecutorKind.PROCESS.value,
+        help="process: --workers local processes (default); ray: Ray tasks, on a local Ray "
+        "with --workers CPUs or on the cluster at --ray-address",
+    )
+    parser.add_argument(
+        "--ray-address",
+        metavar="ADDRESS",
+        help="an existing Ray cluster (auto, HOST:PORT or ray://HOST:10001); the output "
+        "folder must be one every node sees at the same path",
+    )
+
+
+def executor_of(args: argparse.Namespace) -> Executor:
+    """The executor of a command's parsed ``--executor``, ``--ray-address`` and ``--workers``."""
+    return make_executor(args.executor, args.workers, args.ray_address)

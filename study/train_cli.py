@@ -1,0 +1,116 @@
+"""Command-line subcommands of the study's trainings: ``vtb train-backbone``,
+``train-privileged-adapter`` and ``train-refiner``."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+from adapter.cli import check_run_output
+from adapter.train import TrainConfig
+from dataset.torch_threads import use_torch_threads
+from study.train_backbone import BackboneTrainConfig, train_backbone
+from teleop.errors import require_output
+
+
+def _cmd_train_backbone(args: argparse.Namespace) -> int:
+    require_output("--out", args.out, may_exist=args.resume)
+    use_torch_threads()
+    summary = train_backbone(
+        args.root,
+        args.out,
+        BackboneTrainConfig(
+            steps=args.steps, batch_size=args.batch_size, seed=args.seed, with_force=args.with_force
+        ),
+        repo_id=args.repo_id,
+        progress=not args.quiet,
+        resume=args.resume,
+    )
+    print(f"{args.out}: {json.dumps(summary)}; use it as --backbone lerobot:{args.out}")
+    return 0
+
+
+def _cmd_train_privileged(args: argparse.Namespace) -> int:
+    from study.train_privileged import LABEL, train_privileged_adapter
+
+    check_run_output(args.out, args.resume)
+    use_torch_threads()
+    metrics = train_privileged_adapter(
+        args.residuals,
+        args.out,
+        TrainConfig(steps=args.steps, seed=args.seed),
+        hidden=args.hidden,
+        resume=args.resume,
+        progress=not args.quiet,
+    )
+    print(f"{args.out} ({LABEL}): {json.dumps(metrics)}")
+    return 0
+
+
+def _cmd_train_refiner(args: argparse.Namespace) -> int:
+    from study.train_refiner import RefinerTrainConfig, train_refiner
+
+    check_run_output(args.out, args.resume)
+    use_torch_threads()
+    metrics = train_refiner(
+        args.residuals,
+        args.out,
+        RefinerTrainConfig(steps=args.steps, seed=args.seed),
+        resume=args.resume,
+        progress=not args.quiet,
+    )
+    print(f"{args.out}: {json.dumps(metrics)}")
+    return 0
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "train-backbone",
+        help="train the embedded default backbone (a small lerobot ACT, CPU)",
+        description="Inputs: joint state and visible scene state only; chunk size 50; no hub, "
+        "no pretrained weights. The result is a lerobot checkpoint for --backbone lerobot:CKPT.",
+    )
+    p.add_argument("root", help="LeRobot dataset made by vtb export")
+    p.add_argument("--out", required=True, help="checkpoint folder; must not exist unless --resume")
+    p.add_argument("--steps", type=int, default=BackboneTrainConfig().steps)
+    p.add_argument("--batch-size", type=int, default=BackboneTrainConfig().batch_size)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--repo-id", default="local/vtb")
+    p.add_argument(
+        "--with-force",
+        action="store_true",
+        help="the force-backbone baseline: the estimated wrench and external joint torques "
+        "join the joint state in observation.state (21 dims)",
+    )
+    p.add_argument(
+        "--resume", action="store_true", help="continue an interrupted checkpoint in --out"
+    )
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=_cmd_train_backbone)
+    p = sub.add_parser(
+        "train-privileged-adapter",
+        help="PRIVILEGED bound: train the residual adapter with each episode's hidden contact "
+        "parameters as an extra input (never deployable)",
+        description="PRIVILEGED: it reads hidden simulation parameters, so it is a bound, never "
+        "a deployable policy. The same adapter and training loop as train-adapter; the hidden "
+        "parameters come from RES/hidden.json, built from the source recordings when missing.",
+    )
+    p.add_argument("residuals", help="residual dataset made by vtb residuals")
+    p.add_argument("--out", required=True, help="run folder (must not exist unless --resume)")
+    p.add_argument("--steps", type=int, default=TrainConfig().steps)
+    p.add_argument("--hidden", help="hidden-parameter table (default RES/hidden.json)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--resume", action="store_true", help="continue the run in --out")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=_cmd_train_privileged)
+    p = sub.add_parser(
+        "train-refiner",
+        help="train the VLA-Touch-style chunk refiner (a baseline) on a residual dataset",
+    )
+    p.add_argument("residuals", help="residual dataset made by vtb residuals")
+    p.add_argument("--out", required=True, help="run folder (must not exist unless --resume)")
+    p.add_argument("--steps", type=int, default=3000)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--resume", action="store_true", help="continue the run in --out")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=_cmd_train_refiner)
