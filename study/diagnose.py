@@ -17,11 +17,13 @@ from dataclasses import dataclass
 from enum import StrEnum
 from pathlib import Path
 
+import numpy as np
+
 from adapter.atomic_file import write_text_atomic
 from recorder.reader import episode_files, read_episode
 from study.diagnose_rules import TaskRule, rule_for
 from study.report import TASK_ORDER
-from study.trial_features import CONTACT_N, TrialFeatures, trial_features
+from study.trial_features import CONTACT_N, JITTER_WINDOW, TrialFeatures, trial_features
 from teleop.errors import ConfigError, InputFileError, OutputExistsError, UnknownNameError
 
 
@@ -105,12 +107,32 @@ def render_diagnosis(rows: list[TrialDiagnosis]) -> str:
         lines.append(f"| {method} | {task} | {sum(counts.values())} | {cells} |")
     lines += [
         "",
+        "### Command jitter in contact",
+        "",
+        "| Method | Task | Trials in contact | Median jitter (mm) | Range (mm) |",
+        "| --- | --- | --- | --- | --- |",
+    ]
+    for method, task in groups:
+        values = [
+            d.features.jitter
+            for d in rows
+            if (d.method, d.task) == (method, task) and d.features.jitter is not None
+        ]
+        if values:
+            lines.append(
+                f"| {method} | {task} | {len(values)} | {1000 * float(np.median(values)):.2f} "
+                f"| {1000 * min(values):.2f}-{1000 * max(values):.2f} |"
+            )
+        else:
+            lines.append(f"| {method} | {task} | 0 | - | - |")
+    lines += [
+        "",
         "### Per trial",
         "",
         "| File | Method | Task | Cause | Engaged | Contact onset (s) "
         "| Positioning error at contact / at peak (cm) | Peak / required force (N) "
-        "| Time to success (s) |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+        "| Time to success (s) | Jitter (mm) |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for d in rows:
         f = d.features
@@ -119,7 +141,7 @@ def render_diagnosis(rows: list[TrialDiagnosis]) -> str:
             f"| {'yes' if f.engaged else 'no'} | {_num(f.onset)} "
             f"| {_num(f.position_error, 100)} / {_num(f.peak_position_error, 100)} "
             f"| {f.peak_force:.1f} / {f.requirement:.1f} "
-            f"| {_num(f.time_to_success)} |"
+            f"| {_num(f.time_to_success)} | {_num(f.jitter, 1000)} |"
         )
     tolerances = ", ".join(
         f"{t} {100 * rule_for(t).tolerance:.1f} cm ({rule_for(t).requirement})"
@@ -134,7 +156,9 @@ def render_diagnosis(rows: list[TrialDiagnosis]) -> str:
         "error: horizontal distance of the executed tool point from the visible target at "
         "first contact and at the peak push; a trial that never engaged is missed when either "
         "exceeds the tolerance (and the requirement used): "
-        f"{tolerances}.",
+        f"{tolerances}. Jitter: RMS frame-to-frame change of the desired tool height over the "
+        f"first {JITTER_WINDOW:g} s of contact (30 Hz samples): how much the command chatters "
+        "while pressing.",
         "",
     ]
     return "\n".join(lines)

@@ -19,6 +19,8 @@ CONTACT_N = 3.0
 """N of true contact force at the tool that counts as touching (the residual dataset's
 threshold), for touches the task's own contact flag does not see (the bottle's shoulder, the
 socket's face, the table)."""
+JITTER_WINDOW = 3.0
+"""s after first contact over which the command's jitter is measured."""
 
 
 @dataclass(frozen=True)
@@ -32,6 +34,10 @@ class TrialFeatures:
     """m, horizontal distance of the executed tool point from the rule's aim point at onset."""
     peak_position_error: float | None
     """m, the same distance at the largest pushing force; None if the tool never pushed."""
+    jitter: float | None
+    """m, RMS of the frame-to-frame change of the desired tool height over the first
+    JITTER_WINDOW s of contact (recorded samples, 30 Hz): how much the command chatters while
+    pressing; None without contact or with fewer than 10 samples there."""
     engaged: bool
     """The task's loose criterion held at some time (the plug partly in, the head partly
     pressed, ...): the tool engaged its object, so its position did not stop it."""
@@ -66,6 +72,11 @@ def trial_features(ep: RecordedEpisode, rule: TaskRule) -> TrialFeatures:
         k = int(first[0])
         onset = float(ep.time[k])
         error = float(np.linalg.norm(ep.pose_executed[k, :2] - rule.aim(visible)))
+    jitter = None
+    if onset is not None:
+        window = (ep.time >= onset) & (ep.time <= onset + JITTER_WINDOW)
+        if window.sum() >= 10:
+            jitter = float(np.sqrt(np.mean(np.diff(ep.pose_desired[window, 2]) ** 2)))
     push = -force[:, 2]
     peak = float(max(0.0, push.max(initial=0.0)))
     at_peak = None
@@ -78,6 +89,7 @@ def trial_features(ep: RecordedEpisode, rule: TaskRule) -> TrialFeatures:
         onset=onset,
         position_error=error,
         peak_position_error=at_peak,
+        jitter=jitter,
         engaged=bool(ep.loose.any()),
         peak_force=peak,
         requirement=float(hidden[rule.requirement]),

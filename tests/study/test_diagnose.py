@@ -65,7 +65,9 @@ def test_diagnose_classifies_real_trials(trials, capsys) -> None:
     assert peak < required
     assert hold[1:4] == ["backbone", "pump_bottle", "timeout"] and hold[5] == "-"
     assert hold[4] == "no" and hold[6] == "- / -"  # never touched, never pushed
+    assert hold[9] == "-" and 0 < float(success[9]) < 10  # mm a frame while pressing
     assert "| teleop | pump_bottle | 2 | 1 | 0 | 1 | 0 | 0 | 0 |" in text
+    assert "| backbone | pump_bottle | 0 | - | - |" in text  # never in contact: no jitter
     assert "| backbone | pump_bottle | 1 | 0 | 0 | 0 | 0 | 1 | 0 |" in text
     assert "hidden" in text  # it says where the requirement came from
     hidden = read_episode(trials / "demos" / "pump_bottle_000006.mcap", images=False).header
@@ -91,6 +93,7 @@ TOUCHED = TrialFeatures(
     onset=4.0,
     position_error=0.005,
     peak_position_error=0.005,
+    jitter=0.001,
     engaged=False,
     peak_force=30.0,
     requirement=40.0,
