@@ -7,6 +7,7 @@ import mujoco
 import numpy as np
 from numba import njit
 
+from teleop.command_source import LeaderState
 from teleop.config import ARM_DOF, LeaderConfig
 from teleop.panda_model import HAND_BODY, TOOL_FRAME, ToolSpec, panda_spec
 from teleop.small_linalg import nullspace_projector
@@ -107,6 +108,16 @@ class Leader:
     def tool_rotation_flat(self) -> np.ndarray:
         """Tool orientation, row-major (9,), base frame (a view of the state)."""
         return self._site_xmat
+
+    def state(self) -> LeaderState:
+        """A copy of the leader's state for the recorder (30 Hz, not the 1 kHz loop)."""
+        d = self.data
+        return LeaderState(
+            q=d.qpos[:7].copy(),
+            qd=d.qvel[:7].copy(),
+            feedback_torque=self.feedback_torque.copy(),
+            hand_wrench=np.asarray(self.hand_wrench, dtype=float).copy(),
+        )
 
     def tool_velocity(self) -> np.ndarray:
         """MuJoCo's [w, v] of the tool point (6,), rad/s and m/s, base frame; one buffer,

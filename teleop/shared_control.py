@@ -163,13 +163,7 @@ class SharedControl(CommandSource):
         return f"{self.mode.value}-{self.operator.phase.value}"
 
     def leader_state(self) -> LeaderState:
-        d = self.leader.data
-        return LeaderState(
-            q=d.qpos[:7].copy(),
-            qd=d.qvel[:7].copy(),
-            feedback_torque=self.leader.feedback_torque.copy(),
-            hand_wrench=np.asarray(self.leader.hand_wrench, dtype=float).copy(),
-        )
+        return self.leader.state()
 
     def shared_state(self) -> SharedControlState | None:
         return self._state
