@@ -50,6 +50,17 @@ VISION_BACKUP = 0.6
 """s the operator waits, seeing the task done but having felt no click, before it trusts sight."""
 
 
+class GiveWay(StrEnum):
+    """What the operator watches move on down to tell a click from a dip in the felt force."""
+
+    HAND = "hand"
+    """Its own hand on the leader (teleoperation: the leader moves only as the hand moves it)."""
+    SEEN_TOOL = "seen_tool"
+    """The follower's tool it sees. Under shared control the policy carries the leader, so the
+    hand moves with the policy's own push and back-off; only the part giving way moves the
+    follower's tool on down while the force falls."""
+
+
 class Phase(StrEnum):
     APPROACH = "approach"
     CONTACT = "contact"
@@ -111,8 +122,11 @@ class ScriptedOperator:
     until the press is felt complete, or the visible cue is met; follow the path) -> release ->
     retreat -> done."""
 
-    def __init__(self, plan: OperatorPlan, rng: np.random.Generator) -> None:
+    def __init__(
+        self, plan: OperatorPlan, rng: np.random.Generator, give_way: GiveWay = GiveWay.HAND
+    ) -> None:
         self.plan = plan
+        self.give_way = give_way
         self.phase = Phase.APPROACH
         self._approach_time = rng.uniform(1.3, 1.9)
         self._descend_speed = rng.uniform(0.03, 0.045)
@@ -127,7 +141,8 @@ class ScriptedOperator:
         """s from feeling the click to acting on it."""
         self._felt_normal = 0.0
         self._felt_recent: deque[tuple[float, float]] = deque(maxlen=CLICK_WINDOW)
-        """(felt normal force N, leader tool height m) at each of the last updates."""
+        """(felt normal force N, height m of what :attr:`give_way` names) at each of the last
+        updates."""
         self._click_time: float | None = None
         self._seen_time: float | None = None
         self.felt = np.zeros(6)
@@ -155,6 +170,11 @@ class ScriptedOperator:
         self._target = self._start.copy()
         self._rotation = leader.tool_rotation.copy()
         self.phase, self._phase_start, self._next_update = start, 0.0, 0.0
+        # A second takeover starts its press afresh: no click, cue or give-up carried over.
+        self._felt_normal, self.force_aim = 0.0, 0.0
+        self._felt_recent.clear()
+        self._click_time = self._seen_time = self._cue_time = self._max_time = None
+        self._path, self._path_s, self._passes = self.plan.path_array(), 0.0, 1
 
     @property
     def finished(self) -> bool:
@@ -241,7 +261,7 @@ class ScriptedOperator:
             return
         self._correct_xy(dt, self._path[0] + self._aim_offset, seen_tool)
         if plan.felt_done:
-            done = self._felt_complete(t, normal, done, leader)
+            done = self._felt_complete(t, normal, done, leader, seen_tool)
         if not done:
             self.force_aim = min(self.force_aim + plan.force_rate * dt, plan.force_max)
             if self.force_aim >= plan.force_max:
@@ -253,12 +273,15 @@ class ScriptedOperator:
             if t - self._cue_time >= plan.hold:
                 self._enter(Phase.RELEASE, t)
 
-    def _felt_complete(self, t: float, normal: float, seen_done: bool, leader: Leader) -> bool:
+    def _felt_complete(
+        self, t: float, normal: float, seen_done: bool, leader: Leader, seen_tool: np.ndarray
+    ) -> bool:
         """True once the operator has felt the click and reacted, or has seen the task done
         for ``VISION_BACKUP`` s without feeling one."""
         self._felt_normal += FELT_SMOOTHING * (normal - self._felt_normal)
         recent = self._felt_recent
-        height = float(leader.tool_position[2])
+        watched = leader.tool_position if self.give_way is GiveWay.HAND else seen_tool
+        height = float(watched[2])
         recent.append((self._felt_normal, height))
         at_peak = max(range(len(recent)), key=lambda i: recent[i][0])
         peak, peak_height = recent[at_peak]
