@@ -13,8 +13,16 @@ so that threads whose core is taken sleep at a barrier instead of spinning again
 from __future__ import annotations
 
 import os
+from collections.abc import Iterator
+from contextlib import contextmanager
 
 import torch
+
+ROLLOUT_THREADS = 1
+"""torch threads of a closed-loop rollout (evaluation, shared-control recording), whatever
+the cores and the worker count. OpenMP's reductions round differently at different thread
+counts, and a closed loop grows those last bits into a different trial: with it fixed, a
+trial depends on its seed alone. A batch-1 chunk is about a millisecond on one thread."""
 
 
 def cores_available() -> int:
@@ -41,3 +49,20 @@ def use_torch_threads(workers: int | None = 1) -> int:
     threads = threads_per_worker(workers)
     torch.set_num_threads(threads)
     return threads
+
+
+def use_rollout_threads() -> int:
+    """Set :data:`ROLLOUT_THREADS` for a process that only runs rollouts; returns it."""
+    torch.set_num_threads(ROLLOUT_THREADS)
+    return ROLLOUT_THREADS
+
+
+@contextmanager
+def rollout_threads() -> Iterator[int]:
+    """Run closed-loop rollouts on :data:`ROLLOUT_THREADS`; the count before is restored."""
+    before = torch.get_num_threads()
+    use_rollout_threads()
+    try:
+        yield ROLLOUT_THREADS
+    finally:
+        torch.set_num_threads(before)

@@ -23,7 +23,7 @@ from dataset.action_space import Space
 from dataset.backbone import Backbone
 from dataset.backbones.registry import make_backbone
 from dataset.force_state import reads_force
-from dataset.torch_threads import use_torch_threads
+from dataset.torch_threads import rollout_threads, use_rollout_threads
 from recorder.executor import Executor, ProcessExecutor, runs_here
 from recorder.reader import read_episode
 from recorder.record import episode_id, record_episode
@@ -163,12 +163,12 @@ def _recorded_outcome(seed: int, path: Path) -> TrialOutcome:
 _worker: tuple[_Method, _Loaded] | None = None
 
 
-def _init_worker(m: _Method, workers: int | None) -> None:
+def _init_worker(m: _Method) -> None:
     """Once per worker process (pool or Ray): its torch threads and the method, loaded once."""
     global _worker
     if mp.parent_process() is not None:  # a pool's process: the parent handles Ctrl-C
         signal.signal(signal.SIGINT, signal.SIG_IGN)
-    use_torch_threads(workers)  # its share of the machine's cores
+    use_rollout_threads()  # one thread whatever the workers: a trial depends on its seed alone
     _worker = m, _Loaded.of(m)
 
 
@@ -278,16 +278,15 @@ def evaluate(
 
     executor = executor or ProcessExecutor(workers)
     if runs_here(executor):
-        for job in jobs:
-            finished(*_trial(m, loaded, *job))
+        with rollout_threads():
+            for job in jobs:
+                finished(*_trial(m, loaded, *job))
     elif jobs:
-        share = executor.workers_per_machine
-        share = None if share is None else min(share, len(jobs))
         for outcome in executor.map_unordered(
             _work,
             jobs,
             setup=_init_worker,
-            setup_args=(m, share),
+            setup_args=(m,),
             label=lambda job: f"{task} seed {job[0]} ({job[1]})",
         ):
             finished(outcome, None)

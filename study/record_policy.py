@@ -20,13 +20,15 @@ from adapter.policy import SlowFastPolicy
 from adapter.run_status import refuse_unfinished
 from dataset.action_space import Space
 from dataset.backbone import Backbone
+from dataset.torch_threads import rollout_threads
 from recorder.reader import read_episode
 from recorder.record import RecordedSummary, record_episode, targets
 from study.train_backbone import refuse_unfinished_backbone
 from teleop.config import CameraConfig, TeleopConfig
 from teleop.errors import InputFileError, require_positive, require_seed
 from teleop.session import Episode, episode_rngs
-from teleop.shared_control import shared_control
+from teleop.shared_control import SharedControl, shared_control
+from teleop.tasks.base import Task
 from teleop.tasks.registry import TASKS
 
 METHOD = "shared-control"
@@ -89,37 +91,48 @@ def record_policy(
     out.mkdir(parents=True, exist_ok=True)
     config = TeleopConfig(max_duration=job.max_duration, camera=job.camera)
     summaries = []
-    for s, path in targets(out, task.name, seed, episodes, skip_finished):
-
-        def factory(task_, visible, seed_):
-            policy = SlowFastPolicy(
-                job.backbone,
-                adapter,
-                tool=task_.tool,
-                visible=visible,
-                instruction=task_.instruction,
-                seed=seed_,
-                space=space,
-                name=METHOD,
-            )
-            operator_rng = episode_rngs(seed_)[1]  # the operator of this seed's demonstration
-            return shared_control(
-                policy, task_, visible, seed_, operator_rng, config, correct=job.correct
-            )
-
-        with Episode(task, s, config, source_factory=factory) as episode:
-            episode.source.cameras = (  # type: ignore[attr-defined]
-                (lambda ep=episode: ep.cameras.render(ep.follower.data))
-                if episode.cameras
-                else None
-            )
-            summary = record_episode(
-                episode, path, source=METHOD, stop_when_strict=True, policy=job.policy_info()
-            )
-        summaries.append(summary)
-        if on_episode is not None:
-            on_episode(summary)
+    with rollout_threads():
+        for s, path in targets(out, task.name, seed, episodes, skip_finished):
+            summaries.append(_record_one(job, task, adapter, space, config, s, path))
+            if on_episode is not None:
+                on_episode(summaries[-1])
     return summaries
+
+
+def _record_one(
+    job: PolicyRecording,
+    task: Task,
+    adapter: ResidualAdapter | None,
+    space: Space,
+    config: TeleopConfig,
+    seed: int,
+    path: Path,
+) -> RecordedSummary:
+    """One shared-control episode of ``seed``, recorded to ``path``."""
+
+    def factory(task_: Task, visible: dict[str, float], seed_: int) -> SharedControl:
+        policy = SlowFastPolicy(
+            job.backbone,
+            adapter,
+            tool=task_.tool,
+            visible=visible,
+            instruction=task_.instruction,
+            seed=seed_,
+            space=space,
+            name=METHOD,
+        )
+        operator_rng = episode_rngs(seed_)[1]  # the operator of this seed's demonstration
+        return shared_control(
+            policy, task_, visible, seed_, operator_rng, config, correct=job.correct
+        )
+
+    with Episode(task, seed, config, source_factory=factory) as episode:
+        episode.source.cameras = (  # type: ignore[attr-defined]
+            (lambda ep=episode: ep.cameras.render(ep.follower.data)) if episode.cameras else None
+        )
+        return record_episode(
+            episode, path, source=METHOD, stop_when_strict=True, policy=job.policy_info()
+        )
 
 
 def operator_effort(paths: list[Path]) -> tuple[int, float]:

@@ -7,8 +7,9 @@ import subprocess
 import sys
 
 import pytest
+import torch
 
-from dataset.torch_threads import threads_per_worker
+from dataset.torch_threads import ROLLOUT_THREADS, rollout_threads, threads_per_worker
 
 _PROBE = """
 import os, sys
@@ -47,3 +48,11 @@ def test_the_count_follows_the_affinity_not_the_machine() -> None:
     every = os.sched_getaffinity(0)
     c, half = len(every), max(1, len(every) // 2)
     assert _probe(every) == [c, c, c, c, half, half]
+
+
+def test_rollouts_run_on_one_thread_and_restore_the_count() -> None:
+    torch.set_num_threads(2)
+    with rollout_threads() as threads:
+        assert threads == ROLLOUT_THREADS == 1
+        assert torch.get_num_threads() == 1
+    assert torch.get_num_threads() == 2
