@@ -26,11 +26,14 @@ trial depends on its seed alone. A batch-1 chunk is about a millisecond on one t
 
 
 def cores_available() -> int:
-    """CPU cores this process may run on (its affinity mask, not the machine's core count)."""
+    """CPU cores this process may run on: its affinity mask (not the machine's core count),
+    and no more than ``OMP_NUM_THREADS`` when the user set it (two jobs sharing a machine)."""
     try:
-        return max(1, len(os.sched_getaffinity(0)))
+        cores = max(1, len(os.sched_getaffinity(0)))
     except AttributeError:  # no affinity on this platform
-        return max(1, os.cpu_count() or 1)
+        cores = max(1, os.cpu_count() or 1)
+    asked = os.environ.get("OMP_NUM_THREADS", "").strip()
+    return min(cores, int(asked)) if asked.isdigit() and int(asked) > 0 else cores
 
 
 def threads_per_worker(workers: int | None = 1, cores: int | None = None) -> int:

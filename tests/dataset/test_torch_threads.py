@@ -32,9 +32,11 @@ def test_n_workers_on_c_cores_get_c_over_n_threads_each() -> None:
         threads_per_worker(0, cores=2)
 
 
-def _probe(cores: set[int]) -> list[int]:
+def _probe(cores: set[int], omp: str | None = None) -> list[int]:
     """(cores available, threads chosen, torch's count) for 1 and then 2 workers."""
     env = {k: v for k, v in os.environ.items() if k != "OMP_NUM_THREADS"}
+    if omp is not None:
+        env["OMP_NUM_THREADS"] = omp
     code = _PROBE.format(cores=cores)
     done = subprocess.run(
         [sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True
@@ -48,6 +50,13 @@ def test_the_count_follows_the_affinity_not_the_machine() -> None:
     every = os.sched_getaffinity(0)
     c, half = len(every), max(1, len(every) // 2)
     assert _probe(every) == [c, c, c, c, half, half]
+
+
+def test_an_omp_num_threads_the_user_set_caps_the_count() -> None:
+    every = os.sched_getaffinity(0)
+    assert _probe(every, omp="1") == [1, 1, 1, 1, 1, 1]
+    c = len(every)
+    assert _probe(every, omp="junk")[:3] == [c, c, c]  # not a count: ignored
 
 
 def test_rollouts_run_on_one_thread_and_restore_the_count() -> None:
