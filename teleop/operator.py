@@ -50,15 +50,19 @@ VISION_BACKUP = 0.6
 """s the operator waits, seeing the task done but having felt no click, before it trusts sight."""
 
 
-class GiveWay(StrEnum):
-    """What the operator watches move on down to tell a click from a dip in the felt force."""
+class Role(StrEnum):
+    """Whose motion the operator is judging when it feels for the click."""
 
-    HAND = "hand"
-    """Its own hand on the leader (teleoperation: the leader moves only as the hand moves it)."""
-    SEEN_TOOL = "seen_tool"
-    """The follower's tool it sees. Under shared control the policy carries the leader, so the
-    hand moves with the policy's own push and back-off; only the part giving way moves the
-    follower's tool on down while the force falls."""
+    TELEOPERATION = "teleoperation"
+    """It drives the leader alone: a click is a felt drop while its own hand moves on down,
+    and it trusts the feel (sight is the backup)."""
+    CORRECTION = "correction"
+    """It corrects a running policy (shared control). The policy carries the leader, so the
+    hand moves with the policy's own push and back-off: it judges the give-way by the
+    follower's tool it sees, which moves on down only when the part gives. And having taken
+    over mid-press it trusts a felt click only once it sees the task done within
+    ``VISION_BACKUP`` s: a drop may be the part slipping into place (a plug off the rim into
+    the funnel), not the latch."""
 
 
 class Phase(StrEnum):
@@ -123,10 +127,10 @@ class ScriptedOperator:
     retreat -> done."""
 
     def __init__(
-        self, plan: OperatorPlan, rng: np.random.Generator, give_way: GiveWay = GiveWay.HAND
+        self, plan: OperatorPlan, rng: np.random.Generator, role: Role = Role.TELEOPERATION
     ) -> None:
         self.plan = plan
-        self.give_way = give_way
+        self.role = role
         self.phase = Phase.APPROACH
         self._approach_time = rng.uniform(1.3, 1.9)
         self._descend_speed = rng.uniform(0.03, 0.045)
@@ -141,8 +145,8 @@ class ScriptedOperator:
         """s from feeling the click to acting on it."""
         self._felt_normal = 0.0
         self._felt_recent: deque[tuple[float, float]] = deque(maxlen=CLICK_WINDOW)
-        """(felt normal force N, height m of what :attr:`give_way` names) at each of the last
-        updates."""
+        """(felt normal force N, height m of the hand or, correcting, of the seen tool) at each of
+        the last updates."""
         self._click_time: float | None = None
         self._seen_time: float | None = None
         self.felt = np.zeros(6)
@@ -280,7 +284,7 @@ class ScriptedOperator:
         for ``VISION_BACKUP`` s without feeling one."""
         self._felt_normal += FELT_SMOOTHING * (normal - self._felt_normal)
         recent = self._felt_recent
-        watched = leader.tool_position if self.give_way is GiveWay.HAND else seen_tool
+        watched = leader.tool_position if self.role is Role.TELEOPERATION else seen_tool
         height = float(watched[2])
         recent.append((self._felt_normal, height))
         at_peak = max(range(len(recent)), key=lambda i: recent[i][0])
@@ -300,7 +304,10 @@ class ScriptedOperator:
             self.force_aim = HOLD_FRACTION * peak
             self._target[2] = leader.tool_position[2] - self.force_aim / HAND_STIFFNESS
         if self._click_time is not None and t - self._click_time >= self._reaction:
-            return True
+            if self.role is Role.TELEOPERATION or seen_done:
+                return True
+            if t - self._click_time >= VISION_BACKUP:
+                self._click_time = None  # felt, never seen done: not the click; press on
         if seen_done:
             self._seen_time = self._seen_time if self._seen_time is not None else t
             return t - self._seen_time >= VISION_BACKUP

@@ -30,7 +30,7 @@ from teleop.config import TeleopConfig
 from teleop.intervention import InterventionTrigger, Reason, TriggerStyle
 from teleop.leader import Leader
 from teleop.observer import wrench_from_torques
-from teleop.operator import UPDATE_PERIOD, GiveWay, Phase, ScriptedOperator
+from teleop.operator import UPDATE_PERIOD, Phase, Role, ScriptedOperator
 from teleop.tasks.base import Task
 
 TRIGGER_STREAM = 0x7D1
@@ -188,5 +188,5 @@ def shared_control(
     if correct:
         style = TriggerStyle.draw(np.random.default_rng([seed, TRIGGER_STREAM]))
         trigger = InterventionTrigger(plan, style)
-    operator = ScriptedOperator(plan, operator_rng, give_way=GiveWay.SEEN_TOOL)
+    operator = ScriptedOperator(plan, operator_rng, role=Role.CORRECTION)
     return SharedControl(policy, leader, operator, trigger)

@@ -4,7 +4,7 @@ click, not on sight."""
 import numpy as np
 import pytest
 
-from teleop.operator import GiveWay, Phase, ScriptedOperator
+from teleop.operator import Phase, Role, ScriptedOperator
 from teleop.operator_plan import OperatorPlan
 from teleop.session import Episode
 from teleop.tasks.spring_slide import SpringSlide
@@ -58,34 +58,51 @@ class _HandAt:
         self.tool_position = np.zeros(3)
 
 
-def _press(give_way, felt, hand_z, tool_z) -> float | None:
-    """Feed 10 ms updates of felt force N, hand height m and seen tool height m to a pressing
-    operator; the time of the click it felt, or None."""
+def _press(role, felt, hand_z, tool_z, seen_done=None) -> tuple[ScriptedOperator, list[bool]]:
+    """Feed 10 ms updates of felt force N, hand height m, seen tool height m and whether the
+    task is seen done to a pressing operator; it and what it judged at each update."""
     plan = OperatorPlan((0.5, 0.0, 0.2), 0.08, ((0.5, 0.0),), 5.0, 10.0, 60.0, 0.98, True)
-    operator = ScriptedOperator(plan, np.random.default_rng(0), give_way=give_way)
+    operator = ScriptedOperator(plan, np.random.default_rng(0), role=role)
     operator._phase_start = 0.0
     hand = _HandAt()
-    for i, (f, h, z) in enumerate(zip(felt, hand_z, tool_z, strict=True)):
+    seen_done = np.zeros(len(felt), bool) if seen_done is None else seen_done
+    judged = []
+    for i, (f, h, z, seen) in enumerate(zip(felt, hand_z, tool_z, seen_done, strict=True)):
         hand.tool_position = np.array([0.5, 0.0, h])
-        operator._felt_complete(0.5 + 0.01 * i, f, False, hand, np.array([0.5, 0.0, z]))
-    return operator._click_time
+        t = 0.5 + 0.01 * i
+        judged.append(operator._felt_complete(t, f, bool(seen), hand, np.array([0.5, 0.0, z])))
+    return operator, judged
 
 
-def _sustained_then_dip(n_push: int = 40, n_dip: int = 15) -> np.ndarray:
-    return np.r_[np.full(n_push, 40.0), np.full(n_dip, 20.0)]
-
-
-def test_a_policy_backing_off_is_no_click_when_the_operator_watches_the_tool() -> None:
-    felt = _sustained_then_dip()
+def test_a_policy_backing_off_is_no_click_to_a_correcting_operator() -> None:
+    felt = np.r_[np.full(40, 40.0), np.full(15, 20.0)]  # a sustained push, then a dip
     # The policy backs off: the follower's tool rises while the force falls, and the hand
     # spring, having been carried up with the leader, brings the hand back down past its peak.
     tool_z = np.r_[np.full(40, 0.070), np.linspace(0.070, 0.073, 15)]
     hand_z = np.r_[np.full(40, 0.060), np.linspace(0.060, 0.055, 15)]
-    assert _press(GiveWay.HAND, felt, hand_z, tool_z) is not None  # what misfired
-    assert _press(GiveWay.SEEN_TOOL, felt, hand_z, tool_z) is None
-    # A latch giving way moves the tool on down as the force falls: that is a click.
+    teleop, _ = _press(Role.TELEOPERATION, felt, hand_z, tool_z)
+    assert teleop._click_time is not None  # what misfired under shared control
+    correcting, _ = _press(Role.CORRECTION, felt, hand_z, tool_z)
+    assert correcting._click_time is None
+    # A latch giving way moves the tool on down as the force falls: that is felt as a click.
     seated = np.r_[np.full(40, 0.070), np.linspace(0.070, 0.066, 15)]
-    assert _press(GiveWay.SEEN_TOOL, felt, hand_z, seated) is not None
+    correcting, _ = _press(Role.CORRECTION, felt, hand_z, seated)
+    assert correcting._click_time is not None
+
+
+def test_a_correcting_operator_trusts_a_click_only_when_it_sees_the_task_done() -> None:
+    n = 140  # a click at about 0.9 s, then a second of pressing on
+    felt = np.r_[np.full(40, 40.0), np.full(n - 40, 20.0)]
+    give = np.r_[np.zeros(40), np.linspace(0.0, 0.004, 5), np.full(n - 45, 0.004)]
+    hand_z, tool_z = 0.060 - give, 0.070 - give  # both give way: the part moved
+    teleop, judged = _press(Role.TELEOPERATION, felt, hand_z, tool_z)
+    assert any(judged)  # in teleoperation the feel is enough
+    correcting, judged = _press(Role.CORRECTION, felt, hand_z, tool_z)
+    assert not any(judged) and correcting._click_time is None  # felt, never seen: pressed on
+    seen = np.arange(n) >= 50  # seen seated 0.1 s after the click
+    correcting, judged = _press(Role.CORRECTION, felt, hand_z, tool_z, seen)
+    first = judged.index(True)
+    assert first < 50 + 60 * 0.5  # on the click, not after the sight-only backup (0.6 s)
 
 
 def test_a_second_takeover_starts_its_press_afresh() -> None:
@@ -94,7 +111,7 @@ def test_a_second_takeover_starts_its_press_afresh() -> None:
             pass
     operator, leader = ep.source.operator, ep.source.leader
     assert operator._click_time is not None and operator.finished
-    operator.give_way = GiveWay.SEEN_TOOL
+    operator.role = Role.CORRECTION
     operator.reset(leader, start=Phase.CONTACT)
     assert operator.phase is Phase.CONTACT and operator._click_time is None
     assert operator.force_aim == 0.0 and not operator._felt_recent
