@@ -6,15 +6,16 @@ import argparse
 import json
 from pathlib import Path
 
-import torch
-
-from adapter.run_status import refuse_unfinished
-from adapter.train import TrainConfig, train_adapter
-from dataset.torch_threads import use_torch_threads
+from adapter.train_config import TrainConfig
 from teleop.errors import ConfigError, InputFileError, require_output
+
+# torch and the training load inside the command, after the run folder is checked: building
+# the parser, and so ``vtb --help``, imports none of them.
 
 
 def _device(name: str) -> str:
+    import torch
+
     if name == "auto":
         return "cuda" if torch.cuda.is_available() else "cpu"
     if name.startswith("cuda") and not torch.cuda.is_available():
@@ -45,6 +46,8 @@ def check_run_output(out: str, resume: bool) -> None:
 def _cmd_train(args: argparse.Namespace) -> int:
     defaults = TrainConfig()
     check_run_output(args.out, args.resume)
+    from dataset.torch_threads import use_torch_threads
+
     use_torch_threads()
     cfg = TrainConfig(
         steps=args.steps,
@@ -56,6 +59,9 @@ def _cmd_train(args: argparse.Namespace) -> int:
     )
     if args.init is not None and args.resume:
         raise ConfigError("give --init or --resume, not both (a resumed run has its weights)")
+    from adapter.run_status import refuse_unfinished
+    from adapter.train import train_adapter
+
     if args.init is not None:
         refuse_unfinished(args.init, "--init")
     metrics = train_adapter(

@@ -2,24 +2,13 @@
 
 from __future__ import annotations
 
-from enum import StrEnum
-
 import mujoco
 import numpy as np
 
+from dataset.residual_choices import Space as Space  # re-exported: defined apart, cheap
+from dataset.residual_choices import Target as Target
 from teleop.config import HOME_Q
 from teleop.panda_model import PandaDynamics, ToolSpec
-
-
-class Space(StrEnum):
-    JOINT = "joint"
-    CARTESIAN = "cartesian"
-
-
-class Target(StrEnum):
-    DESIRED = "desired"
-    EXECUTED = "executed"
-
 
 JOINT_NAMES = [f"panda_joint{i}" for i in range(1, 8)] + ["gripper"]
 CARTESIAN_NAMES = ["x", "y", "z", "rx", "ry", "rz", "gripper"]

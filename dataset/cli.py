@@ -5,18 +5,20 @@ from __future__ import annotations
 import argparse
 import sys
 
-from dataset.action_space import Space, Target
 from dataset.backbones.registry import BACKBONE_KINDS, backbone_factory
-from dataset.export import CODECS, export
 from dataset.lerobot_root import require_dataset
-from dataset.residual_config import ResidualConfig
-from dataset.residuals import build_residuals
-from dataset.torch_threads import use_torch_threads
+from dataset.residual_choices import Space, Target
+from dataset.video_codecs import CODECS
 from teleop.errors import require_output
+
+# lerobot, torch and the robot model load inside the commands, after their input is checked:
+# building the parser, and so ``vtb --help``, imports none of them.
 
 
 def _cmd_export(args: argparse.Namespace) -> int:
     require_output("--out", args.out, may_exist=True, folder=True)
+    from dataset.export import export
+
     report = export(
         args.inputs,
         args.out,
@@ -38,6 +40,8 @@ def _cmd_export(args: argparse.Namespace) -> int:
 
 
 def _cmd_residuals(args: argparse.Namespace) -> int:
+    from dataset.residual_config import ResidualConfig  # numpy
+
     config = ResidualConfig(
         target=Target(args.target),
         space=Space(args.space),
@@ -50,6 +54,9 @@ def _cmd_residuals(args: argparse.Namespace) -> int:
     require_output("--out", args.out)  # before the backbone loads
     factory, argument = backbone_factory(args.backbone)  # an unknown kind, before the dataset
     require_dataset(args.root)
+    from dataset.residuals import build_residuals
+    from dataset.torch_threads import use_torch_threads
+
     use_torch_threads()
     backbone = factory(argument)
     manifest = build_residuals(

@@ -40,12 +40,10 @@ from dataset.features import (
 from dataset.force_state import FORCE_STATE_NAMES, PLAIN_STATE_NAMES, state_with_force
 from dataset.library_noise import library_noise
 from dataset.sources import SourceEntry, read_sources, write_sources
+from dataset.video_codecs import CODECS, Codec
 from recorder.reader import episode_files, read_episode
 from recorder.recorded_episode import RecordedEpisode
 from teleop.errors import ConfigError, InputFileError, VtbError
-
-Codec = str
-CODECS = ("h264", "libsvtav1")
 
 
 @dataclass

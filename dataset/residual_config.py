@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from dataset.action_space import Space, Target
 from dataset.contact import ContactDetector
+from dataset.residual_choices import Space, Target
 from teleop.errors import ConfigError
 
 

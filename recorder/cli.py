@@ -6,18 +6,19 @@ import argparse
 import sys
 import time
 from pathlib import Path
-
-from tqdm import tqdm
+from typing import TYPE_CHECKING
 
 from recorder.executor import add_executor_arguments, executor_of
-from recorder.reader import episode_files
-from recorder.record import RecordedSummary, record_many
-from recorder.recover import recover
-from recorder.verify import verify_file
 from teleop.cli import describe, parse_size
 from teleop.config import CameraConfig, TeleopConfig
 from teleop.errors import ConfigError, InputFileError, require_output, require_seed
 from teleop.tasks.registry import DEFAULT_TASK, TASKS
+
+if TYPE_CHECKING:
+    from recorder.record import RecordedSummary
+
+# The simulation and the MCAP code load inside the commands, after their input is checked:
+# building the parser, and so ``vtb --help``, imports none of it.
 
 
 def _require_folder(flag: str, path: Path) -> None:
@@ -38,6 +39,10 @@ def _cmd_record(args: argparse.Namespace) -> int:
     out = Path(args.out)
     _require_folder("--out", out)
     executor = executor_of(args)  # Ray starts at its first use
+    from tqdm import tqdm
+
+    from recorder.record import record_many
+
     episodes_bar = tqdm(
         total=args.episodes,
         desc="episodes",
@@ -93,6 +98,9 @@ def _cmd_record(args: argparse.Namespace) -> int:
 
 
 def _cmd_verify(args: argparse.Namespace) -> int:
+    from recorder.reader import episode_files
+    from recorder.verify import verify_file
+
     files = episode_files(args.paths, require=True)
     failed = 0
     for path in files:
@@ -110,6 +118,8 @@ def _cmd_recover(args: argparse.Namespace) -> int:
             source, "is a folder, not a file" if source.is_dir() else "no such file"
         )
     require_output("--output", args.output)
+    from recorder.recover import recover
+
     kept, damage = recover(args.input, args.output)
     print(
         f"{args.output}: {kept} messages recovered from {args.input}"

@@ -14,7 +14,6 @@ stages the chosen ``methods`` need are run.
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass
 from pathlib import Path
 
 from adapter.atomic_file import write_json_atomic, write_text_atomic
@@ -31,84 +30,19 @@ from recorder.writer import PARTIAL_SUFFIX
 from study.dagger import DaggerConfig, run_dagger
 from study.evaluate import EvalResult, TrialOutcome, evaluate
 from study.report import render_report
+from study.study_config import (
+    CORRECTIONS,
+    DEMO_SEED,
+    EVAL_SEED,
+    METHODS,
+    StudyConfig,
+    correction_method,
+)
+from study.study_config import DEFAULT_METHODS as DEFAULT_METHODS  # re-exported
 from study.train_backbone import BackboneTrainConfig, read_summary, train_backbone
 from study.train_privileged import train_privileged_adapter
 from study.train_refiner import RefinerTrainConfig, train_refiner
 from teleop.config import TeleopConfig
-from teleop.errors import ConfigError, require_positive
-
-DEMO_SEED = 1000
-EVAL_SEED = 100000
-"""Evaluation seeds start far from the demonstration seeds: unseen variations."""
-METHODS = (
-    "backbone",
-    "vt-bridge",
-    "vt-bridge-executed",
-    "vla-touch-refiner",
-    "privileged-residual",
-    "expert-at-contact",
-    "force-backbone",
-    "vt-bridge+corrections",
-)
-"""Evaluated per task in this order; privileged-residual, expert-at-contact and force-backbone
-are the bounds and the tactile baseline. ``vt-bridge+corrections`` (the correction loop,
-``study.dagger``, from the vt-bridge adapter) is optional: not run unless asked for."""
-CORRECTIONS = "vt-bridge+corrections"
-DEFAULT_METHODS = tuple(m for m in METHODS if m != CORRECTIONS)
-
-
-def correction_method(round_: int) -> str:
-    """The study's name for the adapter after ``round_`` rounds of corrections."""
-    return f"{CORRECTIONS}-r{round_}"
-
-
-@dataclass(frozen=True)
-class StudyConfig:
-    tasks: tuple[str, ...] = (
-        "pump_bottle",
-        "clean_whiteboard",
-        "insert_plug",
-        "flip_rocker_switch",
-    )
-    demos: int = 50
-    trials: int = 20
-    backbone_steps: int = 6000
-    adapter_steps: int = 10000
-    refiner_steps: int = 3000
-    workers: int = 2
-    trial_limit: float = 90.0
-    methods: tuple[str, ...] = DEFAULT_METHODS
-    """Which of ``METHODS`` to train and evaluate."""
-    correction_rounds: int = 1
-    """Rounds of the correction loop (``vt-bridge+corrections``)."""
-    correction_episodes: int = 20
-    """Corrected rollouts per round."""
-
-    def __post_init__(self) -> None:
-        unknown = [m for m in self.methods if m not in METHODS]
-        if unknown or not self.methods:
-            raise ConfigError(f"unknown methods {unknown}; known: {', '.join(METHODS)}")
-        if not self.tasks:
-            raise ConfigError("--tasks: give at least one task")
-        for flag, value in (
-            ("--demos", self.demos),
-            ("--trials", self.trials),
-            ("--backbone-steps", self.backbone_steps),
-            ("--adapter-steps", self.adapter_steps),
-            ("--refiner-steps", self.refiner_steps),
-            ("--workers", self.workers),
-            ("--trial-limit", self.trial_limit),
-            ("--correction-rounds", self.correction_rounds),
-            ("--correction-episodes", self.correction_episodes),
-        ):
-            require_positive(flag, value)
-        last = DaggerConfig.seed + self.correction_rounds * self.correction_episodes
-        if CORRECTIONS in self.methods and last > EVAL_SEED:
-            raise ConfigError(
-                f"--correction-rounds {self.correction_rounds} x --correction-episodes "
-                f"{self.correction_episodes}: rollout seeds would reach the evaluation seeds "
-                f"({EVAL_SEED} on)"
-            )
 
 
 def run_study(out: Path, cfg: StudyConfig, log=print, executor: Executor | None = None) -> Path:

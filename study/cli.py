@@ -8,14 +8,10 @@ import argparse
 from pathlib import Path
 
 from dataset.backbones.registry import make_backbone
-from dataset.torch_threads import use_torch_threads
 from recorder.executor import add_executor_arguments, executor_of
 from study import corrections_cli, train_cli
-from study.benchmark import METHODS, StudyConfig, run_study
-from study.diagnose import run_diagnose
 from study.eval_result import partial_results_path, write_partial_results, write_results
-from study.evaluate import TRIAL_LIMIT, evaluate
-from study.report import write_report
+from study.study_config import METHODS, TRIAL_LIMIT, StudyConfig
 from teleop.errors import (
     ConfigError,
     Interrupted,
@@ -25,6 +21,9 @@ from teleop.errors import (
     require_seed,
 )
 from teleop.tasks.registry import TASKS
+
+# torch, the simulation and the study's stages load inside the commands, after their input is
+# checked: building the parser, and so ``vtb --help``, imports none of them.
 
 
 def _cmd_eval(args: argparse.Namespace) -> int:
@@ -45,6 +44,9 @@ def _cmd_eval(args: argparse.Namespace) -> int:
     if partial.exists() and not args.resume:
         raise OutputExistsError(partial)
     out = require_output("--out", args.out, may_exist=True, folder=True)
+    from dataset.torch_threads import use_torch_threads
+    from study.evaluate import evaluate
+
     use_torch_threads(args.workers)
     backbone = make_backbone(args.backbone)
     done = [0]
@@ -101,11 +103,15 @@ def _cmd_eval(args: argparse.Namespace) -> int:
 
 def _cmd_report(args: argparse.Namespace) -> int:
     require_output("--out", args.out)
+    from study.report import write_report
+
     print(f"wrote {write_report(args.files, args.out)}")
     return 0
 
 
 def _cmd_diagnose(args: argparse.Namespace) -> int:
+    from study.diagnose import run_diagnose
+
     print(run_diagnose(args.trials, args.out), end="")
     if args.out:
         print(f"wrote {args.out}")
@@ -129,6 +135,9 @@ def _cmd_benchmark(args: argparse.Namespace) -> int:
         correction_rounds=args.correction_rounds,
         correction_episodes=args.correction_episodes,
     )
+    from dataset.torch_threads import use_torch_threads
+    from study.benchmark import run_study
+
     use_torch_threads()  # the trainings run here, alone; trial workers set their own share
     with executor_of(args) as executor:
         tables = run_study(Path(args.out), cfg, executor=executor)

@@ -9,23 +9,30 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from adapter.train import TrainConfig
+from adapter.train_config import TrainConfig
 from dataset.backbones.registry import make_backbone
-from dataset.torch_threads import use_torch_threads
-from recorder.record import RecordedSummary
-from study.dagger import DaggerConfig, run_dagger
-from study.record_policy import PolicyRecording, operator_effort, record_policy
+from study.dagger_config import DaggerConfig
 from teleop.cli import describe, parse_size
 from teleop.config import CameraConfig
 from teleop.errors import require_output
 from teleop.tasks.registry import DEFAULT_TASK, TASKS
+
+if TYPE_CHECKING:
+    from recorder.record import RecordedSummary
+
+# torch, the simulation and the loop load inside the commands, after their input is checked:
+# building the parser, and so ``vtb --help``, imports none of them.
 
 
 def _cmd_record_policy(args: argparse.Namespace) -> int:
     TASKS.create(args.task)
     width, height = parse_size(args.camera_size)
     out = require_output("--out", args.out, may_exist=True, folder=True)
+    from dataset.torch_threads import use_torch_threads
+    from study.record_policy import PolicyRecording, operator_effort, record_policy
+
     use_torch_threads()
     job = PolicyRecording(
         task=args.task,
@@ -62,6 +69,9 @@ def _cmd_dagger(args: argparse.Namespace) -> int:
     TASKS.create(args.task)
     width, height = parse_size(args.camera_size)
     out = require_output("--out", args.out, may_exist=True, folder=True)
+    from dataset.torch_threads import use_torch_threads
+    from study.dagger import run_dagger
+
     use_torch_threads()
     cfg = DaggerConfig(
         task=args.task,

@@ -18,61 +18,25 @@ from __future__ import annotations
 
 import json
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import replace
 from pathlib import Path
 
 from adapter.atomic_file import write_json_atomic
 from adapter.checkpoint import load_run_config
 from adapter.run_status import refuse_unfinished, run_status
-from adapter.train import TrainConfig, train_adapter
+from adapter.train import train_adapter
 from dataset.action_space import Space, Target
 from dataset.backbone import Backbone
 from dataset.export import export
 from dataset.residual_config import ResidualConfig
 from dataset.residuals import build_residuals
 from recorder.reader import episode_files
+from study.dagger_config import DaggerConfig
 from study.record_policy import PolicyRecording, operator_effort, record_policy
-from teleop.config import CameraConfig
 from teleop.errors import ConfigError, InputFileError, require_positive, require_seed
 from teleop.tasks.registry import TASKS
 
 STATE_FILE = "dagger.json"
-
-
-@dataclass(frozen=True)
-class DaggerConfig:
-    """Settings of a correction loop; those that shape the data must not change on resume."""
-
-    task: str
-    adapter: Path
-    """The adapter trained on demonstrations (round 0)."""
-    rounds: int
-    episodes: int
-    """Corrected rollouts per round."""
-    seed: int = 50000
-    """Seed of round 1's first rollout; round r uses seed + (r - 1) * episodes onwards: apart
-    from the study's demonstration (1000 on) and evaluation (100000 on) seeds, so no
-    correction is made on a variation the evaluation tries."""
-    max_duration: float = 40.0
-    """s per rollout."""
-    passive_weight: float = 1.0
-    """See ``ResidualConfig.passive_weight``."""
-    train: TrainConfig = field(default_factory=TrainConfig)
-    camera: CameraConfig = field(default_factory=CameraConfig)
-
-    def identity(self, backbone: Backbone) -> dict:
-        """What a resumed loop must share with the one it continues (``rounds`` may grow)."""
-        return {
-            "task": self.task,
-            "backbone": backbone.id,
-            "adapter": str(self.adapter),
-            "episodes": self.episodes,
-            "seed": self.seed,
-            "max_duration": self.max_duration,
-            "passive_weight": self.passive_weight,
-            "steps": self.train.steps,
-            "camera": asdict(self.camera),
-        }
 
 
 def _demo_residuals(adapter: Path, backbone: Backbone) -> tuple[list[Path], ResidualConfig]:

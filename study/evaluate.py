@@ -39,6 +39,7 @@ from study.privileged_adapter import PrivilegedResidualAdapter, load_privileged_
 from study.privileged_policy import PrivilegedPolicy
 from study.refiner import ChunkRefiner
 from study.refiner_policy import RefinerPolicy
+from study.study_config import TRIAL_LIMIT
 from study.train_backbone import refuse_unfinished_backbone
 from study.train_refiner import load_refiner
 from teleop.command_source import CommandSource
@@ -53,9 +54,6 @@ from teleop.errors import (
 from teleop.session import Episode, episode_rngs
 from teleop.tasks.base import Task
 from teleop.tasks.registry import TASKS
-
-TRIAL_LIMIT = 90.0
-"""s, the paper's time limit per trial."""
 
 
 @dataclass(frozen=True)

@@ -16,7 +16,7 @@ from __future__ import annotations
 import json
 import shutil
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, replace
 from pathlib import Path
 
 import numpy as np
@@ -36,41 +36,11 @@ from dataset.force_state import (
     stats_with_force,
 )
 from dataset.lerobot_root import open_dataset
-from teleop.errors import (
-    ConfigError,
-    InputFileError,
-    OutputExistsError,
-    require_positive,
-    require_seed,
-)
+from study.backbone_train_config import BackboneTrainConfig
+from teleop.errors import ConfigError, InputFileError, OutputExistsError
 
 TRAIN_STATE = "training_state"
 """Folder in the checkpoint: optimiser state and step, for ``--resume``."""
-
-
-@dataclass(frozen=True)
-class BackboneTrainConfig:
-    steps: int = 6000
-    """About 9 minutes on this CPU at the default size (measured: 6,000 steps in 8 min 49 s)."""
-    batch_size: int = 64
-    lr: float = 1e-4
-    chunk_size: int = 50
-    dim_model: int = 128
-    heads: int = 4
-    feedforward: int = 512
-    encoder_layers: int = 2
-    seed: int = 0
-    with_force: bool = False
-    """The force-backbone baseline: the estimated wrench (6) and external joint torques (7)
-    join the joint state in ``observation.state`` (21 dims)."""
-
-    def __post_init__(self) -> None:
-        require_positive("--steps", self.steps)
-        require_positive("--batch-size", self.batch_size)
-        require_positive("lr", self.lr)
-        for name in ("chunk_size", "dim_model", "heads", "feedforward", "encoder_layers"):
-            require_positive(name, getattr(self, name))
-        require_seed("--seed", self.seed)
 
 
 def read_summary(path: Path) -> dict | None:

@@ -7,14 +7,19 @@ import argparse
 import json
 
 from adapter.cli import check_run_output
-from adapter.train import TrainConfig
-from dataset.torch_threads import use_torch_threads
-from study.train_backbone import BackboneTrainConfig, train_backbone
+from adapter.train_config import TrainConfig
+from study.backbone_train_config import BackboneTrainConfig
 from teleop.errors import require_output
+
+# torch, lerobot and the trainings load inside the commands, after the output is checked:
+# building the parser, and so ``vtb --help``, imports none of them.
 
 
 def _cmd_train_backbone(args: argparse.Namespace) -> int:
     require_output("--out", args.out, may_exist=args.resume)
+    from dataset.torch_threads import use_torch_threads
+    from study.train_backbone import train_backbone
+
     use_torch_threads()
     summary = train_backbone(
         args.root,
@@ -31,9 +36,10 @@ def _cmd_train_backbone(args: argparse.Namespace) -> int:
 
 
 def _cmd_train_privileged(args: argparse.Namespace) -> int:
+    check_run_output(args.out, args.resume)
+    from dataset.torch_threads import use_torch_threads
     from study.train_privileged import LABEL, train_privileged_adapter
 
-    check_run_output(args.out, args.resume)
     use_torch_threads()
     metrics = train_privileged_adapter(
         args.residuals,
@@ -48,9 +54,10 @@ def _cmd_train_privileged(args: argparse.Namespace) -> int:
 
 
 def _cmd_train_refiner(args: argparse.Namespace) -> int:
+    check_run_output(args.out, args.resume)
+    from dataset.torch_threads import use_torch_threads
     from study.train_refiner import RefinerTrainConfig, train_refiner
 
-    check_run_output(args.out, args.resume)
     use_torch_threads()
     metrics = train_refiner(
         args.residuals,

@@ -4,12 +4,17 @@ from __future__ import annotations
 
 import argparse
 import time
+from typing import TYPE_CHECKING
 
 from teleop.config import CameraConfig, TeleopConfig
 from teleop.errors import ConfigError, require_seed
-from teleop.sample import EpisodeResult
-from teleop.session import Episode
 from teleop.tasks.registry import DEFAULT_TASK, TASKS
+
+if TYPE_CHECKING:
+    from teleop.sample import EpisodeResult
+
+# The simulation (MuJoCo, pinocchio, the numba kernels) loads inside the commands, after their
+# input is checked: building the parser, and so ``vtb --help``, imports none of it.
 
 
 def parse_size(text: str) -> tuple[int, int]:
@@ -46,6 +51,8 @@ def _cmd_teleop(args: argparse.Namespace) -> int:
     require_seed("--seed", args.seed)
     width, height = parse_size(args.camera_size)
     config = TeleopConfig(camera=CameraConfig(width=width, height=height))
+    from teleop.session import Episode
+
     strict = loose = 0
     start = time.perf_counter()
     sim = 0.0

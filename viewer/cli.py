@@ -8,11 +8,10 @@ import time
 from pathlib import Path
 
 from dataset.lerobot_root import require_dataset
-from recorder.reader import episode_files
 from teleop.errors import ConfigError, require_output
-from viewer.completeness import dataset_episode_incompleteness, incompleteness
 
-# Rerun and matplotlib load inside the commands: a refused path or flag returns at once.
+# Rerun, matplotlib, MCAP and the robot model load inside the commands: a refused path or flag
+# returns at once, and building the parser (``vtb --help``) imports none of them.
 
 
 def _warn(command: str, what: object, note: str) -> None:
@@ -35,6 +34,7 @@ def _cmd_view_dataset(args: argparse.Namespace) -> int:
     total = require_dataset(args.dataset).get("total_episodes")
     if isinstance(total, int) and args.episode >= total:
         raise ConfigError(f"--episode must be in 0..{total - 1}, got {args.episode}")
+    from viewer.completeness import dataset_episode_incompleteness
     from viewer.dataset_view import save_dataset_view
 
     keys = save_dataset_view(args.dataset, args.episode, out, repo_id=args.repo_id)
@@ -54,7 +54,10 @@ def _cmd_view(args: argparse.Namespace) -> int:
         raise ConfigError("give one or more EPISODE.mcap files (or --dataset ROOT)")
     if args.save:
         require_output("--save", args.save)
+    from recorder.reader import episode_files
+
     files = episode_files(args.episodes, require=True)
+    from viewer.completeness import incompleteness
     from viewer.view import ViewMode, default_mode, live_view, load_episodes, save_view
 
     mode = (
@@ -90,7 +93,10 @@ def _cmd_view(args: argparse.Namespace) -> int:
 
 def _cmd_plot(args: argparse.Namespace) -> int:
     out = require_output("--out", args.out)
+    from recorder.reader import episode_files
+
     files = episode_files(args.episodes, require=True)
+    from viewer.completeness import incompleteness
     from viewer.view import load_episodes
 
     episodes = load_episodes(files)

@@ -7,15 +7,12 @@ import shutil
 import time
 from pathlib import Path
 
-import numpy as np
-
-from recorder.reader import read_episode
-from recorder.record import episode_id, record_episode
-from recorder.verify import verify_file
 from teleop.cli import describe
 from teleop.errors import OutputExistsError
-from teleop.session import Episode
 from teleop.tasks.registry import DEFAULT_TASK, TASKS
+
+# The simulation and the recorder load inside the command, after its input is checked:
+# building the parser, and so ``vtb --help``, imports none of them.
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:
@@ -23,6 +20,13 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if out.exists():
         raise OutputExistsError(out)
+    import numpy as np
+
+    from recorder.reader import read_episode
+    from recorder.record import episode_id, record_episode
+    from recorder.verify import verify_file
+    from teleop.session import Episode
+
     work = out.with_name(out.name + ".partial")
     if work.exists():
         shutil.rmtree(work)

@@ -3,17 +3,28 @@
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import TYPE_CHECKING
 
-from dataset.backbone import Backbone
-from dataset.backbones.hold import HoldBackbone
-from dataset.backbones.lerobot_policy import LeRobotBackbone
 from teleop.errors import ConfigError
 from teleop.registry import Registry
 
-BackboneFactory = Callable[[str], Backbone]
+if TYPE_CHECKING:
+    from dataset.backbone import Backbone
+
+# The implementations (torch, lerobot, the robot model) load when a factory is called, so the
+# kinds' names (help texts, refusing an unknown kind) cost no import.
+BackboneFactory = Callable[[str], "Backbone"]
+
+
+def _lerobot(argument: str) -> Backbone:
+    from dataset.backbones.lerobot_policy import LeRobotBackbone
+
+    return LeRobotBackbone(argument)
 
 
 def _hold(argument: str) -> Backbone:
+    from dataset.backbones.hold import HoldBackbone
+
     try:
         return HoldBackbone(int(argument) if argument else 50)
     except ValueError:
@@ -22,7 +33,7 @@ def _hold(argument: str) -> Backbone:
 
 def _build() -> Registry[BackboneFactory]:
     kinds: Registry[BackboneFactory] = Registry("backbone kind")
-    kinds.register("lerobot", lambda: LeRobotBackbone)
+    kinds.register("lerobot", lambda: _lerobot)
     kinds.register("hold", lambda: _hold)
     return kinds
 

@@ -19,3 +19,9 @@ def test_duplicate_registration_raises() -> None:
     with pytest.raises(DuplicateNameError):
         registry.register("a", lambda: 2)
     assert registry.create("a") == 1
+
+
+def test_each_task_is_registered_under_its_own_name() -> None:
+    # the registry names each task's module and class without importing it: they must agree
+    for name in TASKS.names():
+        assert TASKS.create(name).name == name

@@ -1,0 +1,35 @@
+"""The embedded backbone's training settings, apart from the training (torch, lerobot) so that
+the command line reads its defaults without loading them."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from teleop.errors import require_positive, require_seed
+
+
+@dataclass(frozen=True)
+class BackboneTrainConfig:
+    """Settings of one training of the embedded backbone (``vtb train-backbone``)."""
+
+    steps: int = 6000
+    """About 9 minutes on this CPU at the default size (measured: 6,000 steps in 8 min 49 s)."""
+    batch_size: int = 64
+    lr: float = 1e-4
+    chunk_size: int = 50
+    dim_model: int = 128
+    heads: int = 4
+    feedforward: int = 512
+    encoder_layers: int = 2
+    seed: int = 0
+    with_force: bool = False
+    """The force-backbone baseline: the estimated wrench (6) and external joint torques (7)
+    join the joint state in ``observation.state`` (21 dims)."""
+
+    def __post_init__(self) -> None:
+        require_positive("--steps", self.steps)
+        require_positive("--batch-size", self.batch_size)
+        require_positive("lr", self.lr)
+        for name in ("chunk_size", "dim_model", "heads", "feedforward", "encoder_layers"):
+            require_positive(name, getattr(self, name))
+        require_seed("--seed", self.seed)
