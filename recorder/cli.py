@@ -11,7 +11,13 @@ from typing import TYPE_CHECKING
 from recorder.executor import add_executor_arguments, executor_of
 from teleop.cli import describe, parse_size
 from teleop.config import CameraConfig, TeleopConfig
-from teleop.errors import ConfigError, InputFileError, require_output, require_seed
+from teleop.errors import (
+    ConfigError,
+    InputFileError,
+    require_output,
+    require_positive,
+    require_seed,
+)
 from teleop.tasks.registry import DEFAULT_TASK, TASKS
 
 if TYPE_CHECKING:
@@ -36,6 +42,9 @@ def _cmd_record(args: argparse.Namespace) -> int:
     width, height = parse_size(args.camera_size)
     config = TeleopConfig(camera=CameraConfig(width=width, height=height))
     require_seed("--seed", args.seed)
+    TASKS.require(args.task)
+    require_positive("--episodes", args.episodes)
+    require_positive("--workers", args.workers)
     out = Path(args.out)
     _require_folder("--out", out)
     executor = executor_of(args)  # Ray starts at its first use

@@ -29,6 +29,12 @@ class Registry[T]:
             raise UnknownNameError(self.kind, name, self._entries) from None
         return factory()
 
+    def require(self, name: str) -> str:
+        """``name`` if registered, else the error listing the options (nothing is built)."""
+        if name not in self._entries:
+            raise UnknownNameError(self.kind, name, self._entries)
+        return name
+
     def names(self) -> list[str]:
         return sorted(self._entries)
 

@@ -25,3 +25,12 @@ def test_each_task_is_registered_under_its_own_name() -> None:
     # the registry names each task's module and class without importing it: they must agree
     for name in TASKS.names():
         assert TASKS.create(name).name == name
+
+
+def test_require_names_a_registered_entry_and_lists_the_options_on_a_miss() -> None:
+    registry: Registry[int] = Registry("gadget")
+    built = []
+    registry.register("a", lambda: built.append(1) or 1)
+    assert registry.require("a") == "a" and not built  # nothing is built
+    with pytest.raises(UnknownNameError, match="'b'.*a"):
+        registry.require("b")
