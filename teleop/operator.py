@@ -8,12 +8,12 @@ never reads the simulator's contact forces or the hidden contact parameters.
 from __future__ import annotations
 
 import math
-from collections import deque
 from enum import StrEnum
 
 import numpy as np
 from numba import njit
 
+from teleop.felt_click import ClickJudge, Role
 from teleop.leader import Leader
 from teleop.observer import wrench_from_torques
 from teleop.operator_plan import OperatorPlan
@@ -32,37 +32,10 @@ VISUAL_GAIN = 3.0
 """1/s, how fast the operator steers the hand to correct the follower's tool position it sees."""
 UPDATE_PERIOD = 0.01
 """s, the operator decides at 100 Hz; its hand is a spring-damper at the physics rate."""
-CLICK_FRACTION = 0.25
-"""A felt drop of this fraction of the peak felt force (or ``plan.click_drop``) is a click."""
-CLICK_WINDOW = 20
-"""Operator updates (0.2 s) over which it judges a felt drop."""
-SUSTAINED_FRACTION = 0.8
-"""The felt force a window before a click was at least this fraction of its peak."""
-CLICK_GIVE = 0.001
-"""m the operator's hand moves on down between the felt peak and the drop of a click."""
 HOLD_FRACTION = 0.6
 """After the click the operator holds with this fraction of the peak felt force."""
 CLICK_SETTLE = 0.3
 """s after first contact during which a drop is taken for the touch-down settling, not a click."""
-FELT_SMOOTHING = 0.33
-"""Weight of a new felt reading in the operator's running impression (about 30 ms at 100 Hz)."""
-VISION_BACKUP = 0.6
-"""s the operator waits, seeing the task done but having felt no click, before it trusts sight."""
-
-
-class Role(StrEnum):
-    """Whose motion the operator is judging when it feels for the click."""
-
-    TELEOPERATION = "teleoperation"
-    """It drives the leader alone: a click is a felt drop while its own hand moves on down,
-    and it trusts the feel (sight is the backup)."""
-    CORRECTION = "correction"
-    """It corrects a running policy (shared control). The policy carries the leader, so the
-    hand moves with the policy's own push and back-off: it judges the give-way by the
-    follower's tool it sees, which moves on down only when the part gives. And having taken
-    over mid-press it trusts a felt click only once it sees the task done within
-    ``VISION_BACKUP`` s: a drop may be the part slipping into place (a plug off the rim into
-    the funnel), not the latch."""
 
 
 class Phase(StrEnum):
@@ -130,7 +103,6 @@ class ScriptedOperator:
         self, plan: OperatorPlan, rng: np.random.Generator, role: Role = Role.TELEOPERATION
     ) -> None:
         self.plan = plan
-        self.role = role
         self.phase = Phase.APPROACH
         self._approach_time = rng.uniform(1.3, 1.9)
         self._descend_speed = rng.uniform(0.03, 0.045)
@@ -141,14 +113,8 @@ class ScriptedOperator:
         self._tremor_phase = rng.uniform(0.0, 2 * np.pi, 3)
         self._force_jitter = rng.uniform(-1.0, 1.0)
         self._force_gain = 0.005  # m/(N s): how fast the hand sinks per newton of force error
-        self._reaction = rng.uniform(0.08, 0.2)
-        """s from feeling the click to acting on it."""
-        self._felt_normal = 0.0
-        self._felt_recent: deque[tuple[float, float]] = deque(maxlen=CLICK_WINDOW)
-        """(felt normal force N, height m of the hand or, correcting, of the seen tool) at each of
-        the last updates."""
-        self._click_time: float | None = None
-        self._seen_time: float | None = None
+        reaction = rng.uniform(0.08, 0.2)  # s from feeling the click to acting on it
+        self.click = ClickJudge(plan.click_drop, reaction, role)
         self.felt = np.zeros(6)
         """N, Nm: the wrench the operator feels at its hand (what the leader pushes back with)."""
         self.force_aim = 0.0
@@ -175,9 +141,9 @@ class ScriptedOperator:
         self._rotation = leader.tool_rotation.copy()
         self.phase, self._phase_start, self._next_update = start, 0.0, 0.0
         # A second takeover starts its press afresh: no click, cue or give-up carried over.
-        self._felt_normal, self.force_aim = 0.0, 0.0
-        self._felt_recent.clear()
-        self._click_time = self._seen_time = self._cue_time = self._max_time = None
+        self.click.reset()
+        self.force_aim = 0.0
+        self._cue_time = self._max_time = None
         self._path, self._path_s, self._passes = self.plan.path_array(), 0.0, 1
 
     @property
@@ -281,37 +247,16 @@ class ScriptedOperator:
         self, t: float, normal: float, seen_done: bool, leader: Leader, seen_tool: np.ndarray
     ) -> bool:
         """True once the operator has felt the click and reacted, or has seen the task done
-        for ``VISION_BACKUP`` s without feeling one."""
-        self._felt_normal += FELT_SMOOTHING * (normal - self._felt_normal)
-        recent = self._felt_recent
-        watched = leader.tool_position if self.role is Role.TELEOPERATION else seen_tool
-        height = float(watched[2])
-        recent.append((self._felt_normal, height))
-        at_peak = max(range(len(recent)), key=lambda i: recent[i][0])
-        peak, peak_height = recent[at_peak]
-        drop = max(self.plan.click_drop, CLICK_FRACTION * peak)
-        # A click gives way: after a sustained push the force falls while the hand moves on
-        # down. A push oscillating against a stiff stop also dips, but with the hand backing
-        # up, and touching down on something preloaded spikes first: neither is a click.
-        sustained = len(recent) == recent.maxlen and recent[0][0] >= SUSTAINED_FRACTION * peak
-        gave_way = peak_height - height >= CLICK_GIVE
+        for a while without feeling one (:class:`ClickJudge`)."""
+        watched = leader.tool_position if self.click.role is Role.TELEOPERATION else seen_tool
         settled = t - self._phase_start > CLICK_SETTLE
-        felt_drop = self._felt_normal < peak - drop
-        if self._click_time is None and settled and sustained and gave_way and felt_drop:
-            self._click_time = t
+        peak = self.click.observe(t, normal, float(watched[2]), settled)
+        if peak is not None:
             # The press gave way: a person stops pushing, easing to a hold that keeps it down
             # instead of lunging after it (the hand spring would carry the leader on).
             self.force_aim = HOLD_FRACTION * peak
             self._target[2] = leader.tool_position[2] - self.force_aim / HAND_STIFFNESS
-        if self._click_time is not None and t - self._click_time >= self._reaction:
-            if self.role is Role.TELEOPERATION or seen_done:
-                return True
-            if t - self._click_time >= VISION_BACKUP:
-                self._click_time = None  # felt, never seen done: not the click; press on
-        if seen_done:
-            self._seen_time = self._seen_time if self._seen_time is not None else t
-            return t - self._seen_time >= VISION_BACKUP
-        return False
+        return self.click.complete(t, seen_done)
 
     def _along_path(self, s: float) -> tuple[np.ndarray, bool]:
         if self._segments is None or self._segments[0] is not self._path:

@@ -27,10 +27,11 @@ from teleop.command_source import (
     SharedControlState,
 )
 from teleop.config import TeleopConfig
+from teleop.felt_click import Role
 from teleop.intervention import InterventionTrigger, Reason, TriggerStyle
 from teleop.leader import Leader
 from teleop.observer import wrench_from_torques
-from teleop.operator import UPDATE_PERIOD, Phase, Role, ScriptedOperator
+from teleop.operator import UPDATE_PERIOD, Phase, ScriptedOperator
 from teleop.tasks.base import Task
 
 TRIGGER_STREAM = 0x7D1

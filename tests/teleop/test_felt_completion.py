@@ -4,7 +4,8 @@ click, not on sight."""
 import numpy as np
 import pytest
 
-from teleop.operator import Phase, Role, ScriptedOperator
+from teleop.felt_click import Role
+from teleop.operator import Phase, ScriptedOperator
 from teleop.operator_plan import OperatorPlan
 from teleop.session import Episode
 from teleop.tasks.spring_slide import SpringSlide
@@ -40,7 +41,7 @@ def test_the_operator_feels_the_click_and_the_force_drops(task: str, requirement
             cue.append(sample.progress.phase_cue)
             times.append(sample.time)
     assert ep.result.success_strict
-    click = operator._click_time
+    click = operator.click.click_time
     assert click is not None, "the operator never felt the click"
     force, times = np.asarray(force), np.asarray(times)
     before = force[(times > click - 1.0) & (times < click - 0.05)]
@@ -81,13 +82,13 @@ def test_a_policy_backing_off_is_no_click_to_a_correcting_operator() -> None:
     tool_z = np.r_[np.full(40, 0.070), np.linspace(0.070, 0.073, 15)]
     hand_z = np.r_[np.full(40, 0.060), np.linspace(0.060, 0.055, 15)]
     teleop, _ = _press(Role.TELEOPERATION, felt, hand_z, tool_z)
-    assert teleop._click_time is not None  # what misfired under shared control
+    assert teleop.click.click_time is not None  # what misfired under shared control
     correcting, _ = _press(Role.CORRECTION, felt, hand_z, tool_z)
-    assert correcting._click_time is None
+    assert correcting.click.click_time is None
     # A latch giving way moves the tool on down as the force falls: that is felt as a click.
     seated = np.r_[np.full(40, 0.070), np.linspace(0.070, 0.066, 15)]
     correcting, _ = _press(Role.CORRECTION, felt, hand_z, seated)
-    assert correcting._click_time is not None
+    assert correcting.click.click_time is not None
 
 
 def test_a_correcting_operator_trusts_a_click_only_when_it_sees_the_task_done() -> None:
@@ -98,7 +99,7 @@ def test_a_correcting_operator_trusts_a_click_only_when_it_sees_the_task_done() 
     teleop, judged = _press(Role.TELEOPERATION, felt, hand_z, tool_z)
     assert any(judged)  # in teleoperation the feel is enough
     correcting, judged = _press(Role.CORRECTION, felt, hand_z, tool_z)
-    assert not any(judged) and correcting._click_time is None  # felt, never seen: pressed on
+    assert not any(judged) and correcting.click.click_time is None  # felt, never seen: pressed on
     seen = np.arange(n) >= 50  # seen seated 0.1 s after the click
     correcting, judged = _press(Role.CORRECTION, felt, hand_z, tool_z, seen)
     first = judged.index(True)
@@ -110,8 +111,8 @@ def test_a_second_takeover_starts_its_press_afresh() -> None:
         for _ in ep.samples():
             pass
     operator, leader = ep.source.operator, ep.source.leader
-    assert operator._click_time is not None and operator.finished
-    operator.role = Role.CORRECTION
+    assert operator.click.click_time is not None and operator.finished
+    operator.click.role = Role.CORRECTION
     operator.reset(leader, start=Phase.CONTACT)
-    assert operator.phase is Phase.CONTACT and operator._click_time is None
-    assert operator.force_aim == 0.0 and not operator._felt_recent
+    assert operator.phase is Phase.CONTACT and operator.click.click_time is None
+    assert operator.force_aim == 0.0 and operator.click.remembered == 0
