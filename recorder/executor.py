@@ -58,12 +58,6 @@ class Executor:
             raise ConfigError(f"--workers must be at least 1, got {workers}")
         self.workers = workers
 
-    @property
-    def workers_per_machine(self) -> int | None:
-        """Jobs that run at once on one machine (each job's share of its cores); None: one per
-        core (a Ray cluster's task reserves one CPU)."""
-        return self.workers
-
     def map_unordered(
         self,
         fn: Callable[[J], R],

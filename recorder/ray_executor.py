@@ -107,10 +107,6 @@ class RayExecutor(Executor):
                 raise ConfigError(f"{where}: {_problem(exc)}") from None
             self._started = True
 
-    @property
-    def workers_per_machine(self) -> int | None:
-        return self.workers if self.address is None else None
-
     def map_unordered(
         self,
         fn: Callable[[J], R],
