@@ -4,7 +4,8 @@
    arriving ``latency_ticks`` control ticks late, while the last command is held).
 2. The adapter encodes the chunk once (z_a is cached).
 3. At each 30 Hz tick k it predicts a_res from z_a and the latest force window;
-   a_exe = a_k + a_res, bounded by the adapter and clipped to the joint limits.
+   a_exe = a_k + a_res, bounded by the adapter and clipped to the joint limits. With
+   ``ForceUpdate.CHUNK`` (a diagnostic) the window is the one read at the chunk's start.
 4. After H ticks the backbone runs again; backbone and adapter never run at the same time.
 
 It drives the follower through teleop's ``CommandSource`` interface and sees only what a real
@@ -22,6 +23,7 @@ from collections.abc import Callable
 import numpy as np
 import torch
 
+from adapter.force_update import ForceUpdate
 from adapter.model import ResidualAdapter
 from dataset.action_space import ChunkKinematics, Space
 from dataset.backbone import Backbone
@@ -49,8 +51,10 @@ class SlowFastPolicy(CommandSource):
         latency_ticks: int = 0,
         cameras: Callable[[], dict[str, np.ndarray]] | None = None,
         name: str = "vt-bridge",
+        force_update: ForceUpdate = ForceUpdate.TICK,
     ) -> None:
         self.backbone, self.adapter = backbone, adapter
+        self.force_update = ForceUpdate(force_update)
         self.space = space
         self.kinematics = ChunkKinematics(tool)
         model = self.kinematics.dynamics.model
@@ -80,6 +84,7 @@ class SlowFastPolicy(CommandSource):
         self._chunk: np.ndarray | None = None
         self._nominal: np.ndarray | None = None
         self._z_a: torch.Tensor | None = None
+        self._held_window: torch.Tensor | None = None
         self._k = 0
         self._wait = 0
         self._command: JointCommand | None = None
@@ -137,6 +142,8 @@ class SlowFastPolicy(CommandSource):
                     torch.as_tensor(self._nominal[None], dtype=torch.float32)
                 )
                 self.encodes += 1
+                if self.force_update is ForceUpdate.CHUNK:
+                    self._held_window = self._force_window()
         action = self._chunk[self._k].copy()
         if self.adapter is not None:
             action = self._refine(action)
@@ -154,11 +161,18 @@ class SlowFastPolicy(CommandSource):
             return self._chunk
         return self.kinematics.joint_to_cartesian(self._chunk)
 
-    def _refine(self, action: np.ndarray) -> np.ndarray:
+    def _force_window(self) -> torch.Tensor:
+        """(1, n, force_dim): the latest readings, the first repeated to fill the window."""
         window = list(self.forces)
         n = self.adapter.cfg.window
         padded = [window[0]] * (n - len(window)) + window  # as in the residual dataset
-        forces = torch.as_tensor(np.stack(padded)[None], dtype=torch.float32)
+        return torch.as_tensor(np.stack(padded)[None], dtype=torch.float32)
+
+    def _refine(self, action: np.ndarray) -> np.ndarray:
+        if self.force_update is ForceUpdate.CHUNK:
+            forces = self._held_window
+        else:
+            forces = self._force_window()
         step = torch.tensor([self._k])
         nominal = self._nominal[self._k]
         a_k = torch.as_tensor(nominal[None], dtype=torch.float32)

@@ -7,11 +7,12 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from adapter.force_update import ForceUpdate
 from dataset.backbones.registry import make_backbone
 from recorder.executor import add_executor_arguments, executor_of
 from study import corrections_cli, train_cli
 from study.eval_result import partial_results_path, write_partial_results, write_results
-from study.study_config import METHODS, TRIAL_LIMIT, StudyConfig
+from study.study_config import CHUNK_FORCE_METHOD, METHODS, TRIAL_LIMIT, StudyConfig
 from teleop.errors import (
     ConfigError,
     Interrupted,
@@ -39,6 +40,8 @@ def _cmd_eval(args: argparse.Namespace) -> int:
         raise ConfigError(
             "give at most one of --adapter, --refiner, --privileged-adapter, --expert-at-contact"
         )
+    if args.force_update != ForceUpdate.TICK.value and args.adapter is None:
+        raise ConfigError(f"--force-update {args.force_update} needs --adapter")
     json_path = require_output("--json", args.json)
     partial = partial_results_path(json_path)
     if partial.exists() and not args.resume:
@@ -77,6 +80,7 @@ def _cmd_eval(args: argparse.Namespace) -> int:
                 refiner_run=args.refiner,
                 privileged_run=args.privileged_adapter,
                 expert_at_contact=args.expert_at_contact,
+                force_update=ForceUpdate(args.force_update),
                 workers=args.workers,
                 max_duration=args.limit,
                 resume=args.resume,
@@ -183,6 +187,13 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--with-force, vt-bridge, refiner, privileged-residual or expert-at-contact)",
     )
     p.add_argument("--latency", type=int, default=0, help="backbone latency in 30 Hz ticks")
+    p.add_argument(
+        "--force-update",
+        choices=[f.value for f in ForceUpdate],
+        default=ForceUpdate.TICK.value,
+        help="how often the adapter reads the force window: every 30 Hz tick (the method), or "
+        f"once at each chunk's start (a diagnostic; method {CHUNK_FORCE_METHOD})",
+    )
     p.add_argument("--workers", type=int, default=1, help="trials run in this many processes")
     add_executor_arguments(p)
     p.add_argument("--limit", type=float, default=TRIAL_LIMIT, help="s per trial (the paper: 90)")

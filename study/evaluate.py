@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from adapter.checkpoint import load_adapter, load_run_config
+from adapter.force_update import ForceUpdate
 from adapter.model import ResidualAdapter
 from adapter.policy import SlowFastPolicy
 from adapter.run_status import refuse_unfinished
@@ -39,7 +40,7 @@ from study.privileged_adapter import PrivilegedResidualAdapter, load_privileged_
 from study.privileged_policy import PrivilegedPolicy
 from study.refiner import ChunkRefiner
 from study.refiner_policy import RefinerPolicy
-from study.study_config import TRIAL_LIMIT
+from study.study_config import CHUNK_FORCE_METHOD, TRIAL_LIMIT
 from study.train_backbone import refuse_unfinished_backbone
 from study.train_refiner import load_refiner
 from teleop.command_source import CommandSource
@@ -72,6 +73,8 @@ class _Method:
     """A PRIVILEGED residual run: the policy is given the trial's hidden parameters."""
     expert_at_contact: bool = False
     """The scripted operator takes over from the backbone at first contact (a bound)."""
+    force_update: ForceUpdate = ForceUpdate.TICK
+    """How often the adapter's force window is refreshed (CHUNK: a diagnostic)."""
 
 
 @dataclass
@@ -124,7 +127,9 @@ def _trial(
         elif loaded.privileged is not None:
             holder["policy"] = PrivilegedPolicy(loaded.backbone, loaded.privileged, **kwargs)
         else:
-            holder["policy"] = SlowFastPolicy(loaded.backbone, loaded.adapter, **kwargs)
+            holder["policy"] = SlowFastPolicy(
+                loaded.backbone, loaded.adapter, force_update=m.force_update, **kwargs
+            )
         if m.expert_at_contact:
             operator_rng = episode_rngs(seed_)[1]  # the operator's stream of this seed
             holder["policy"] = ExpertAtContact(
@@ -193,6 +198,7 @@ def evaluate(
     refiner_run: str | Path | None = None,
     privileged_run: str | Path | None = None,
     expert_at_contact: bool = False,
+    force_update: ForceUpdate = ForceUpdate.TICK,
     workers: int = 1,
     resume: bool = False,
     allow_unfinished: bool = False,
@@ -208,7 +214,9 @@ def evaluate(
     runs them elsewhere, as Ray tasks. Outcomes are in seed order either way.
     ``resume`` reads the outcome of trials already recorded in ``out`` instead of refusing
     them (an interrupted trial's ``.partial`` file is still refused). ``privileged_run`` (a
-    PRIVILEGED residual run) and ``expert_at_contact`` run the two bounds. A run or backbone
+    PRIVILEGED residual run) and ``expert_at_contact`` run the two bounds. ``force_update``
+    CHUNK holds the adapter's force window at each chunk's start (a diagnostic of the fast
+    loop, method ``vt-bridge-chunk-force`` by default). A run or backbone
     trained fewer steps than asked is refused unless ``allow_unfinished``. ``on_progress`` gets
     the result so far (seed order) after every trial, so a caller can keep it. With
     ``resume`` and ``discard_interrupted``, an interrupted trial's ``.partial`` recording is
@@ -229,8 +237,13 @@ def evaluate(
     chosen = [name for name, value in given.items() if value is not None]
     if len(chosen) > 1:
         raise ConfigError(f"give at most one of {', '.join(given)}; got {', '.join(chosen)}")
+    force_update = ForceUpdate(force_update)
+    if force_update is not ForceUpdate.TICK and adapter_run is None:
+        raise ConfigError(f"--force-update {force_update.value} needs --adapter")
     alone = "force-backbone" if reads_force(backbone.state_names) else "backbone"
     default = chosen[0] if chosen else alone
+    if force_update is ForceUpdate.CHUNK:
+        default = CHUNK_FORCE_METHOD
     m = _Method(
         task,
         backbone.id,
@@ -241,6 +254,7 @@ def evaluate(
         max_duration,
         None if privileged_run is None else str(privileged_run),
         expert_at_contact,
+        force_update,
     )
     refuse_unfinished_backbone(backbone.id, allow_unfinished)
     for flag, run in (

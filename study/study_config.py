@@ -27,6 +27,9 @@ METHODS = (
 are the bounds and the tactile baseline. ``vt-bridge+corrections`` (the correction loop,
 ``study.dagger``, from the vt-bridge adapter) is optional: not run unless asked for."""
 CORRECTIONS = "vt-bridge+corrections"
+CHUNK_FORCE_METHOD = "vt-bridge-chunk-force"
+"""The vt-bridge adapter with its force window held at each chunk's start (``vtb eval
+--force-update chunk``): a diagnostic of the fast loop, run outside the benchmark."""
 DEFAULT_METHODS = tuple(m for m in METHODS if m != CORRECTIONS)
 
 

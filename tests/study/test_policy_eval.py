@@ -6,6 +6,7 @@ import math
 import numpy as np
 import pytest
 
+from adapter.force_update import ForceUpdate
 from adapter.train import TrainConfig, train_adapter
 from dataset.backbones.hold import HoldBackbone
 from dataset.backbones.registry import make_backbone
@@ -15,7 +16,7 @@ from recorder.reader import read_episode
 from study.evaluate import evaluate, write_results
 from study.report import render_report, write_report
 from study.train_backbone import BackboneTrainConfig, train_backbone
-from teleop.errors import InputFileError, OutputExistsError
+from teleop.errors import ConfigError, InputFileError, OutputExistsError
 from tests.adapter.test_train import SMALL
 from vtb.cli import main
 
@@ -197,3 +198,71 @@ def test_cartesian_adapter_drives_the_follower_through_ik(exported, tmp_path) ->
     )
     ep = read_episode(result.outcomes[0].file, images=False)
     assert np.isfinite(ep.q_des).all() and np.abs(ep.q_des - ep.q_des[0]).max() < 0.05
+
+
+class _Readout:
+    """The follower's measured signals, with a force that changes every tick."""
+
+    def __init__(self, tick: int) -> None:
+        self.q = np.r_[np.zeros(7), 0.02, 0.02]
+        self.qd = np.zeros(9)
+        self.tau_ext = np.full(7, float(tick))
+        self.wrench_ext = np.full(6, float(tick))
+        self.time = tick / 30.0
+
+
+@pytest.mark.parametrize("update", list(ForceUpdate))
+def test_the_force_window_is_held_per_chunk_only_when_asked(adapter_run, update) -> None:
+    from adapter.checkpoint import load_adapter
+    from adapter.policy import SlowFastPolicy
+    from teleop.tasks.registry import TASKS
+
+    adapter = load_adapter(adapter_run)
+    seen = []
+    residual = adapter.residual
+
+    def spy(z_a, forces, step, action):
+        seen.append(forces[0, -1, 0].item())  # the newest reading in the window
+        return residual(z_a, forces, step, action)
+
+    adapter.residual = spy
+    task = TASKS.create("pump_bottle")
+    policy = SlowFastPolicy(
+        HoldBackbone(50),
+        adapter,
+        tool=task.tool,
+        visible={"bottle_x": 0.5, "bottle_y": 0.0},
+        instruction=task.instruction,
+        seed=0,
+        force_update=update,
+    )
+    policy.reset(_Readout(0))
+    for tick in range(60):  # two chunks of 50
+        policy.step(_Readout(tick), 0.0)
+    held = [0.0] * 50 + [50.0] * 10
+    assert seen == (held if update is ForceUpdate.CHUNK else [float(t) for t in range(60)])
+
+
+def test_eval_names_the_held_window_diagnostic(adapter_run, tmp_path) -> None:
+    result = evaluate(
+        "pump_bottle",
+        HoldBackbone(50),
+        adapter_run,
+        trials=1,
+        seed=905,
+        out=tmp_path / "trials",
+        max_duration=0.3,
+        force_update=ForceUpdate.CHUNK,
+    )
+    assert result.method == "vt-bridge-chunk-force"
+    assert read_episode(result.outcomes[0].file, images=False).header.source == result.method
+    with pytest.raises(ConfigError, match="needs --adapter"):
+        evaluate(
+            "pump_bottle",
+            HoldBackbone(50),
+            None,
+            1,
+            906,
+            tmp_path / "t2",
+            force_update=ForceUpdate.CHUNK,
+        )
