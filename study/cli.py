@@ -109,7 +109,8 @@ def _cmd_report(args: argparse.Namespace) -> int:
     require_output("--out", args.out)
     from study.report import write_report
 
-    print(f"wrote {write_report(args.files, args.out)}")
+    against = None if args.against is None else tuple(args.against)
+    print(f"wrote {write_report(args.files, args.out, against)}")
     return 0
 
 
@@ -252,6 +253,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("report", help="render the paper's two tables from eval JSON files")
     p.add_argument("files", nargs="+", help="JSON files written by vtb eval")
     p.add_argument("--out", required=True, help="Markdown file; must not exist")
+    p.add_argument(
+        "--against",
+        nargs="+",
+        metavar="METHOD",
+        help="pair every method against each of these (default: backbone)",
+    )
     p.set_defaults(func=_cmd_report)
     p = sub.add_parser(
         "diagnose",

@@ -1,6 +1,6 @@
 """The study's tables from evaluation JSON files: strict and loose success, conditional
 completion, each cell with its count and Wilson 95% interval, and the exact McNemar test of every
-method against the backbone on the seeds both ran."""
+method against the backbone (or the methods named) on the seeds both ran."""
 
 from __future__ import annotations
 
@@ -11,12 +11,12 @@ from pathlib import Path
 from adapter.atomic_file import write_text_atomic
 from study.eval_result import UNFINISHED
 from study.stats import mcnemar_exact, wilson_interval
-from teleop.errors import InputFileError, OutputExistsError
+from teleop.errors import ConfigError, InputFileError, OutputExistsError
 from teleop.tasks.registry import TASKS
 
 TASK_ORDER = ["pump_bottle", "clean_whiteboard", "insert_plug", "flip_rocker_switch"]
 BASELINE = "backbone"
-"""The method every other one is paired against."""
+"""The method every other one is paired against by default."""
 
 Counts = Callable[[dict], tuple[int, int] | None]
 """(successes k, trials n) of one entry, or None where the rate is undefined."""
@@ -112,19 +112,19 @@ def _discordant(entry: dict, base: dict, key: str) -> tuple[int, int, int]:
     return len(shared), only_mine, only_theirs
 
 
-def _paired_table(entries: list[dict]) -> list[str]:
-    """Each method against the backbone on the same task, over the seeds both ran."""
-    title = f"### Paired against {BASELINE}: exact McNemar test on shared seeds"
-    base = {e["task"]: e for e in entries if e["method"] == BASELINE}
-    pairs = [e for e in entries if e["method"] != BASELINE and e["task"] in base]
+def _paired_table(entries: list[dict], reference: str = BASELINE) -> list[str]:
+    """Each method against ``reference`` on the same task, over the seeds both ran."""
+    title = f"### Paired against {reference}: exact McNemar test on shared seeds"
+    base = {e["task"]: e for e in entries if e["method"] == reference}
+    pairs = [e for e in entries if e["method"] != reference and e["task"] in base]
     pairs.sort(key=lambda e: TASK_ORDER.index(e["task"]))
     if not pairs:
-        return [title, "", f"No method shares a task with one named {BASELINE!r}.", ""]
+        return [title, "", f"No method shares a task with one named {reference!r}.", ""]
     lines = [
         title,
         "",
-        "| Method | Task | Shared seeds | Strict: only method / only backbone | p strict "
-        "| Loose: only method / only backbone | p loose |",
+        f"| Method | Task | Shared seeds | Strict: only method / only {reference} | p strict "
+        f"| Loose: only method / only {reference} | p loose |",
         "| --- | --- | --- | --- | --- | --- | --- |",
     ]
     for e in pairs:
@@ -143,8 +143,20 @@ def _paired_table(entries: list[dict]) -> list[str]:
     return lines + ["", note, ""]
 
 
-def render_report(entries: list[dict]) -> str:
-    """Markdown: three rate tables (cells: %, k/n and Wilson 95% interval) and the paired test."""
+def render_report(entries: list[dict], against: tuple[str, ...] | None = None) -> str:
+    """Markdown: three rate tables (cells: %, k/n and Wilson 95% interval) and the paired test
+    of every method against each method named in ``against`` (default: the backbone; a named
+    method must have results)."""
+    if against is None:
+        against = (BASELINE,)
+    else:
+        known = sorted({e["method"] for e in entries})
+        unknown = [m for m in against if m not in known]
+        if unknown or not against:
+            raise ConfigError(
+                f"--against: no results for {', '.join(unknown) or 'nothing named'}; "
+                f"methods given: {', '.join(known)}"
+            )
     strict = _table(
         entries,
         lambda e: (e["n_strict"], e["trials"]) if e["trials"] else None,
@@ -168,15 +180,17 @@ def render_report(entries: list[dict]) -> str:
             *rho,
             "Cells: rate (k/n, Wilson 95% interval), in %. Average: the mean of the rates.",
             "",
-            *_paired_table(entries),
+            *(line for reference in against for line in _paired_table(entries, reference)),
             f"Trials per cell: {trials}.",
             "",
         ]
     )
 
 
-def write_report(paths: list[str | Path], out: str | Path) -> Path:
+def write_report(
+    paths: list[str | Path], out: str | Path, against: tuple[str, ...] | None = None
+) -> Path:
     out = Path(out)
     if out.exists():
         raise OutputExistsError(out)
-    return write_text_atomic(out, render_report(load_results(paths)))
+    return write_text_atomic(out, render_report(load_results(paths), against))

@@ -88,6 +88,22 @@ def test_report_cells_and_paired_table() -> None:
     assert "insert_plug" not in paired.split("Two-sided")[0]  # nothing to pair it with
 
 
+def test_report_pairs_against_each_method_named(tmp_path, capsys) -> None:
+    text = render_report(_synthetic(), against=("backbone", "vt-bridge"))
+    against_vtb = text[text.index("### Paired against vt-bridge") :]
+    assert "only method / only vt-bridge" in against_vtb
+    assert "| refiner | pump_bottle | 5 | 2 / 0 | 0.5 | 0 / 1 | 1 |" in against_vtb
+    assert "| backbone | pump_bottle | 10 | 0 / 5 | 0.0625 | 0 / 3 | 0.25 |" in against_vtb
+    assert "### Paired against backbone" in text.split("### Paired against vt-bridge")[0]
+    # A method with no results is refused, naming the ones given, and nothing is written.
+    path, out = tmp_path / "r.json", tmp_path / "t.md"
+    path.write_text(json.dumps(_synthetic()))
+    assert main(["report", str(path), "--out", str(out), "--against", "vt-bridgee"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "vt-bridgee" in err[0] and "refiner" in err[0]
+    assert not out.exists()
+
+
 def test_report_without_outcomes_says_so() -> None:
     entries = _synthetic()[:2]
     for e in entries:
