@@ -34,8 +34,11 @@ def _control_step(
     tree_floats: np.ndarray,
     tree_ints: np.ndarray,
     gravity: np.ndarray,
-    q: np.ndarray,
-    qd: np.ndarray,
+    qpos: np.ndarray,
+    qvel: np.ndarray,
+    noise: np.ndarray,
+    row: int,
+    measured: np.ndarray,
     target: np.ndarray,
     gripper: float,
     previous: np.ndarray,
@@ -44,14 +47,23 @@ def _control_step(
     residual: np.ndarray,
     wrench_map: np.ndarray,
     ctrl: np.ndarray,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool]:
-    """One control step at the measured (q, qd): the model's M qd, C^T qd, C qd + g and g
+    out: np.ndarray,
+) -> bool:
+    """One control step. With ``row`` >= 0 it first measures: ``measured`` (2, 9) = the true
+    (qpos, qvel) + ``noise[row]`` (blocks, 2, 9); with -1 ``measured`` holds this step's
+    reading already. Then the model's M qd, C^T qd, C qd + g and g at the measured joints
     (:func:`~teleop.rigid_body.dynamics_terms`), impedance and finger torques into ``ctrl``,
-    observer update, tau_ext and wrench estimate. Returns (tau (9,), tau_ext (7,), wrench (6,),
-    past a reflex bound)."""
+    observer update, tau_ext and the wrench estimate. Writes ``out`` (22,) = [tau (9,), tau_ext
+    (7,), wrench (6,)] in place (a returned array costs a microsecond to box) and returns
+    whether a reflex bound was crossed."""
+    if row >= 0:
+        for i in range(9):
+            measured[0, i] = qpos[i] + noise[row, 0, i]
+            measured[1, i] = qvel[i] + noise[row, 1, i]
+    q, qd = measured[0], measured[1]
     a = ARM_DOF
     momentum, coriolis_t_qd, nle, g = dynamics_terms(tree_floats, tree_ints, gravity, q, qd)
-    tau = np.empty(9)
+    tau, tau_ext, wrench = out[:9], out[9 : 9 + a], out[9 + a :]
     rate_limited_torque(
         gains[_K : _K + a],
         gains[_D : _D + a],
@@ -80,10 +92,8 @@ def _control_step(
         qd,
         tau,
     )
-    tau_ext = np.empty(a)
     for i in range(a):
         tau_ext[i] = -residual[i]
-    wrench = np.empty(6)
     for r in range(6):
         s = 0.0
         for k in range(a):
@@ -96,7 +106,7 @@ def _control_step(
         over = over or abs(tau_ext[i]) > gains[_JOINT_BOUND + i]
     for i in range(9):
         ctrl[i] = tau[i]
-    return tau, tau_ext, wrench, over
+    return over
 
 
 class Follower:
@@ -123,6 +133,7 @@ class Follower:
         self._tool_site = model.site(TOOL_FRAME).id
         self._rng = np.random.default_rng(seed)
         self._noise_index = _NOISE_BLOCK
+        self._noise = np.zeros((_NOISE_BLOCK, 2, 9))
         self.reflex = SafetyReflex(config.safety)
         self.observer = MomentumObserver(config.observer, self.dynamics.damping, self.dt)
         self.impedance: JointImpedance | None = None
@@ -135,11 +146,15 @@ class Follower:
         self.q_des = np.zeros(ARM_DOF)
         self.gripper_command = 0.0
         self._hold: np.ndarray | None = None
-        self.q = np.zeros(9)
-        self.qd = np.zeros(9)
-        self.tau = np.zeros(9)
-        self.wrench_ext = np.zeros(6)
-        """Franka-sign estimated wrench at the tool point, base frame, [N, Nm] (6,)."""
+        # The kernel writes the reading and its outputs in place; these are views of them.
+        self._measured = np.zeros((2, 9))
+        self.q, self.qd = self._measured[0], self._measured[1]
+        """Measured joints, rad (9,), and velocities, rad/s (9,): overwritten every step."""
+        self._out = np.zeros(9 + ARM_DOF + 6)
+        self.tau, self._tau_ext = self._out[:9], self._out[9 : 9 + ARM_DOF]
+        self.wrench_ext = self._out[9 + ARM_DOF :]
+        """Franka-sign estimated wrench at the tool point, base frame, [N, Nm] (6,);
+        overwritten every step (copy it to keep it)."""
 
     def reset(self, q_home: np.ndarray, gripper: float) -> None:
         """Put the arm at rest at ``q_home`` (7,) rad with fingers at ``gripper`` m each."""
@@ -160,10 +175,8 @@ class Follower:
         self._hold = None
         self._step_count = 0
         self._wrench_map = np.zeros((6, ARM_DOF))
-        self.q, self.qd = q, np.zeros(9)
-        self.tau = np.zeros(9)
-        self.wrench_ext = np.zeros(6)
-        self._tau_ext = np.zeros(ARM_DOF)
+        self.q[:], self.qd[:] = q, 0.0
+        self._out[:] = 0.0
         safety, imp, obs = self.config.safety, self.impedance, self.observer
         self._gains = np.concatenate(
             [
@@ -185,7 +198,7 @@ class Follower:
 
     @property
     def tau_ext(self) -> np.ndarray:
-        """Franka-sign estimated external arm torques, Nm (7,) (a new array every step)."""
+        """Franka-sign estimated external arm torques, Nm (7,); overwritten every step."""
         return self._tau_ext
 
     def command(self, q_des: np.ndarray, gripper: float) -> None:
@@ -193,16 +206,23 @@ class Follower:
         self.q_des = q_des
         self.gripper_command = min(max(float(gripper), 0.0), 0.04)
 
-    def _measure(self) -> None:
+    def _noise_row(self) -> int:
+        """This step's row of the sensor-noise block (blocks, 2, 9), drawn 1000 steps at once."""
         if self._noise_index >= _NOISE_BLOCK:
             noise = self.config.noise
-            self._q_noise = self._rng.normal(0.0, noise.position, (_NOISE_BLOCK, 9))
-            self._v_noise = self._rng.normal(0.0, noise.velocity, (_NOISE_BLOCK, 9))
+            position = self._rng.normal(0.0, noise.position, (_NOISE_BLOCK, 9))
+            velocity = self._rng.normal(0.0, noise.velocity, (_NOISE_BLOCK, 9))
+            self._noise = np.stack([position, velocity], axis=1)
             self._noise_index = 0
-        i = self._noise_index
         self._noise_index += 1
-        self.q = self._qpos + self._q_noise[i]
-        self.qd = self._qvel + self._v_noise[i]
+        return self._noise_index - 1
+
+    def _measure(self) -> None:
+        """Read the joints with sensor noise into :attr:`q` and :attr:`qd` (the kernel does
+        this itself on the steps that need no measured reading beforehand)."""
+        i = self._noise_row()
+        np.add(self._qpos, self._noise[i, 0], out=self.q)
+        np.add(self._qvel, self._noise[i, 1], out=self.qd)
 
     def step(self) -> None:
         """One control and physics step of ``dt`` seconds.
@@ -211,26 +231,32 @@ class Follower:
         terms at the measured joints and does the control law and the estimation; pinocchio
         itself gives the tool Jacobian of the wrench map at 100 Hz.
         """
-        self._measure()
-        q, qd, pm, pd = self.q, self.qd, self._pin_model, self._pin_data
+        pm, pd = self._pin_model, self._pin_data
         if self._step_count % WRENCH_MAP_PERIOD == 0:
+            self._measure()  # the Jacobian needs this step's reading first
+            row = -1
             jac = pin.computeFrameJacobian(
-                pm, pd, q, self.dynamics.tool_frame, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+                pm, pd, self.q, self.dynamics.tool_frame, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
             )
             self._wrench_map = wrench_map(
                 jac[:, :ARM_DOF], self.config.observer.wrench_regularisation
             )
+        else:
+            row = self._noise_row()
         self._step_count += 1
         target = self.q_des if self._hold is None else self._hold
         obs = self.observer
         tree = self._tree
-        self.tau, self._tau_ext, self.wrench_ext, over = _control_step(
+        over = _control_step(
             self._gains,
             tree.floats,
             tree.ints,
             tree.gravity,
-            q,
-            qd,
+            self._qpos,
+            self._qvel,
+            self._noise,
+            row,
+            self._measured,
             np.asarray(target, dtype=float),
             self.gripper_command,
             self.impedance.previous,
@@ -239,6 +265,7 @@ class Follower:
             obs.residual,
             self._wrench_map,
             self._ctrl,
+            self._out,
         )
         # The kernel flags a crossed bound; the reflex itself judges and words the event.
         if (
@@ -246,7 +273,7 @@ class Follower:
             and self._hold is None
             and self.reflex.check(self.time, self._tau_ext, self.wrench_ext)
         ):
-            self._hold = q[:ARM_DOF].copy()
+            self._hold = self.q[:ARM_DOF].copy()
         mujoco.mj_step(self.model, self.data)
 
     def check_finite(self) -> None:

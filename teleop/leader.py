@@ -28,11 +28,12 @@ def _leader_torques(
     gain: float,
     ctrl: np.ndarray,
     qfrc_applied: np.ndarray,
-) -> np.ndarray:
-    """Motor torques ``ctrl`` (7,) = feedback + N (k (home - q)); clears ``qfrc_applied`` for
-    the hand's wrench. Returns the feedback torque -k_fb tau_ext (7,), Nm. Compiled: 1 kHz."""
+    feedback: np.ndarray,
+) -> None:
+    """Motor torques ``ctrl`` (7,) = feedback + N (k (home - q)), with the feedback torque
+    -k_fb tau_ext (7,), Nm, written into ``feedback``; clears ``qfrc_applied`` for the hand's
+    wrench. Compiled: 1 kHz, in place (a returned array costs a microsecond to box)."""
     n = home.shape[0]
-    feedback = np.empty(n)
     spring = np.empty(n)
     for i in range(n):
         feedback[i] = -gain * follower_tau_ext[i]
@@ -43,7 +44,6 @@ def _leader_torques(
             s += nullspace[i, k] * spring[k]
         ctrl[i] = feedback[i] + s
     qfrc_applied[:] = 0.0
-    return feedback
 
 
 class Leader:
@@ -85,7 +85,7 @@ class Leader:
         self._home = np.asarray(q_home, dtype=float).copy()
         mujoco.mj_forward(self.model, self.data)
         self.feedback_torque[:] = 0.0
-        self.hand_wrench[:] = 0.0
+        self.hand_wrench = np.zeros(6)  # step keeps a reference to the hand's own buffer
         self._steps = 0
         self._refresh_jacobian()
 
@@ -179,7 +179,7 @@ class Leader:
         self._steps += 1
         # tau_ext_hat is what the follower exerts on the scene; the operator must feel the
         # scene pushing back, hence the minus sign (in the kernel, with the posture spring).
-        self.feedback_torque = _leader_torques(
+        _leader_torques(
             self._nullspace,
             self.config.nullspace_stiffness,
             self._home,
@@ -188,6 +188,7 @@ class Leader:
             self.config.feedback_gain,
             self._ctrl,
             self._qfrc,
+            self.feedback_torque,
         )
         mujoco.mj_applyFT(
             self.model,

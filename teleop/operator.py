@@ -59,10 +59,12 @@ def _hand_wrench(
     rotation_flat: np.ndarray,
     cvel: np.ndarray,
     root_com: np.ndarray,
-) -> np.ndarray:
-    """The hand's spring-damper wrench (6,), N and Nm: towards ``target`` (3,) plus tremor and
-    the held ``rotation`` (3, 3), from the leader tool's position (3,), rotation (9,), row-major,
-    and velocity terms (:attr:`Leader.tool_velocity_terms`). Compiled: it runs at 1 kHz."""
+    wrench: np.ndarray,
+) -> None:
+    """The hand's spring-damper wrench into ``wrench`` (6,), N and Nm: towards ``target`` (3,)
+    plus tremor and the held ``rotation`` (3, 3), from the leader tool's position (3,), rotation
+    (9,), row-major, and velocity terms (:attr:`Leader.tool_velocity_terms`). Compiled: it runs
+    at 1 kHz, and writes in place because boxing a returned array costs a microsecond."""
     # The tool's [w, v], as mj_objectVelocity computes it (bitwise: the same operations).
     d0, d1, d2 = position[0] - root_com[0], position[1] - root_com[1], position[2] - root_com[2]
     velocity = np.empty(6)
@@ -70,7 +72,6 @@ def _hand_wrench(
     velocity[3] = cvel[3] - (d1 * cvel[2] - d2 * cvel[1])
     velocity[4] = cvel[4] - (d2 * cvel[0] - d0 * cvel[2])
     velocity[5] = cvel[5] - (d0 * cvel[1] - d1 * cvel[0])
-    wrench = np.empty(6)
     for i in range(3):
         tremor = tremor_amp[i] * math.sin(tremor_omega[i] * t + tremor_phase[i])
         wrench[i] = HAND_STIFFNESS * (target[i] + tremor - position[i])
@@ -86,7 +87,6 @@ def _hand_wrench(
     axis = (0.5 * (r[2, 1] - r[1, 2]), 0.5 * (r[0, 2] - r[2, 0]), 0.5 * (r[1, 0] - r[0, 1]))
     for i in range(3):
         wrench[3 + i] = HAND_ROT_STIFFNESS * axis[i] - HAND_ROT_DAMPING * velocity[i]
-    return wrench
 
 
 def _min_jerk(s: float) -> float:
@@ -130,6 +130,7 @@ class ScriptedOperator:
         self._target = np.zeros(3)
         self._start = np.zeros(3)
         self._rotation = np.eye(3)
+        self._wrench = np.zeros(6)
 
     def reset(self, leader: Leader, start: Phase = Phase.APPROACH) -> None:
         """Hold the leader where it is; ``start`` CONTACT skips the approach (the hand is
@@ -270,8 +271,10 @@ class ScriptedOperator:
         return self._path[-1].copy(), True
 
     def hand_wrench(self, t: float, leader: Leader) -> np.ndarray:
-        """The hand's spring-damper wrench on the leader's tool point (6,), N and Nm."""
-        return _hand_wrench(
+        """The hand's spring-damper wrench on the leader's tool point (6,), N and Nm; one
+        buffer, overwritten by the next call."""
+        cvel, root_com = leader.tool_velocity_terms
+        _hand_wrench(
             t,
             self._tremor_amp,
             self._tremor_omega,
@@ -280,5 +283,8 @@ class ScriptedOperator:
             self._rotation,
             leader.tool_position,
             leader.tool_rotation_flat,
-            *leader.tool_velocity_terms,
+            cvel,
+            root_com,
+            self._wrench,
         )
+        return self._wrench
