@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from collections import deque
 from enum import StrEnum
+from operator import itemgetter
 
 CLICK_FRACTION = 0.25
 """A felt drop of this fraction of the peak felt force (or the plan's ``click_drop``) is a click."""
@@ -72,8 +73,7 @@ class ClickJudge:
         self._felt += FELT_SMOOTHING * (normal - self._felt)
         recent = self._recent
         recent.append((self._felt, height))
-        at_peak = max(range(len(recent)), key=lambda i: recent[i][0])
-        peak, peak_height = recent[at_peak]
+        peak, peak_height = max(recent, key=itemgetter(0))  # the first of equal peaks
         drop = max(self.click_drop, CLICK_FRACTION * peak)
         sustained = len(recent) == recent.maxlen and recent[0][0] >= SUSTAINED_FRACTION * peak
         gave_way = peak_height - height >= CLICK_GIVE

@@ -43,7 +43,7 @@ class RockerMonitor(TaskMonitor):
         contact = touching(data, self._robot, self._rocker)
         self._contacted |= contact
         return TaskProgress(
-            phase_cue=float(np.clip((angle + THROW) / (THROW + FLIPPED), 0.0, 1.0)),
+            phase_cue=min(max((angle + THROW) / (THROW + FLIPPED), 0.0), 1.0),
             contact=contact,
             loose=self._contacted,
             strict=angle > FLIPPED and not contact,

@@ -62,7 +62,7 @@ class PlugMonitor(TaskMonitor):
         self._loose |= depth > LOOSE_FRACTION * FULL_DEPTH
         self._strict |= depth >= FULL_DEPTH - STRICT_MARGIN
         return TaskProgress(
-            phase_cue=float(np.clip(depth / FULL_DEPTH, 0.0, 1.0)),
+            phase_cue=min(max(depth / FULL_DEPTH, 0.0), 1.0),
             contact=touching(data, self._robot, self._socket),
             loose=self._loose,
             strict=self._strict,

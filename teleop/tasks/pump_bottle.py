@@ -43,7 +43,7 @@ class PumpMonitor(TaskMonitor):
         self._loose |= depth >= LOOSE_DEPTH
         self._strict |= depth >= STROKE - STRICT_MARGIN
         return TaskProgress(
-            phase_cue=float(np.clip(depth / STROKE, 0.0, 1.0)),
+            phase_cue=min(max(depth / STROKE, 0.0), 1.0),
             contact=touching(data, self._robot, self._head),
             loose=self._loose,
             strict=self._strict,
