@@ -10,7 +10,8 @@ import numpy as np
 
 
 class FollowerReadout(Protocol):
-    """What a command source may read of the follower: its measured signals only."""
+    """What a command source may read of the follower: its measured signals only. The
+    arrays are the follower's own buffers, overwritten by its next step: copy what you keep."""
 
     @property
     def time(self) -> float: ...

@@ -90,3 +90,26 @@ def test_reflex_stops_and_holds_and_records_the_event() -> None:
     follower.data.xfrc_applied[:] = 0.0
     run(follower, 0.5)
     assert np.abs(follower.data.qpos[:7] - held).max() < 0.05  # ignores new commands
+
+
+def test_samples_keep_their_readings_while_the_follower_overwrites_its_buffers() -> None:
+    # The control kernel writes the measured joints and the estimates in place each step;
+    # a sample must hold copies, or every recorded sample would show the last step.
+    from teleop.session import Episode
+
+    with Episode("pump_bottle", 0, render=False) as episode:
+        samples = episode.samples()
+        first, second = next(samples), next(samples)
+        kept = first.q.copy(), first.wrench_ext.copy()
+        for _ in range(3):
+            next(samples)
+        f = episode.follower
+        for mine, buffer in [
+            (first.q, f.q),
+            (first.qd, f.qd),
+            (first.wrench_ext, f.wrench_ext),
+            (first.tau_ext, f.tau_ext),
+        ]:
+            assert not np.shares_memory(mine, buffer)
+    assert np.array_equal(first.q, kept[0]) and np.array_equal(first.wrench_ext, kept[1])
+    assert not np.array_equal(first.qd, second.qd)  # the buffers did move on
