@@ -5,6 +5,7 @@ MCAP metadata maps strings to strings; structured values are stored as JSON text
 
 from __future__ import annotations
 
+import functools
 import json
 import platform
 from dataclasses import asdict, dataclass, field
@@ -19,13 +20,20 @@ FINAL_RECORD = "episode"
 
 def software_versions() -> dict[str, str]:
     """Versions of the packages that shape a recording."""
-    versions = {"python": platform.python_version()}
+    return dict(_versions())
+
+
+@functools.cache
+def _versions() -> tuple[tuple[str, str], ...]:
+    # Once a process: each metadata lookup scans the environment (about 8 ms for all six, a
+    # cost every recorded episode and evaluation trial paid).
+    versions = [("python", platform.python_version())]
     for name in ("vt-bridge-studio", "mujoco", "pin", "mcap", "mcap-ros2-support", "numpy"):
         try:
-            versions[name] = importlib_metadata.version(name)
+            versions.append((name, importlib_metadata.version(name)))
         except importlib_metadata.PackageNotFoundError:
-            versions[name] = "unknown"
-    return versions
+            versions.append((name, "unknown"))
+    return tuple(versions)
 
 
 @dataclass(frozen=True)
