@@ -44,10 +44,14 @@ def record(task: str, seed: int, folder: Path) -> tuple[float, float, float, flo
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--tasks", nargs="*", default=TASKS.names())
+    parser.add_argument("--tasks", nargs="+", choices=TASKS.names(), default=TASKS.names())
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--repeat", type=int, default=1, help="best of N runs of each")
     args = parser.parse_args()
+    if args.repeat < 1:
+        parser.error(f"--repeat must be at least 1, got {args.repeat}")
+    if args.seed < 0:
+        parser.error(f"--seed must be 0 or more, got {args.seed}")
     print(
         f"{'task':<20} {'sim x RT':>9} {'record x RT':>12} {'MB/s':>7} {'record/sim':>11}"
         f" {'record x RT (CPU)':>18} {'record/sim (CPU)':>17}"

@@ -171,10 +171,14 @@ def bare_at_rest(task: str, seed: int, config: TeleopConfig, steps: int) -> floa
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--tasks", nargs="*", default=TASKS.names())
+    parser.add_argument("--tasks", nargs="+", choices=TASKS.names(), default=TASKS.names())
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--repeat", type=int, default=1, help="best of N alternating runs")
     args = parser.parse_args()
+    if args.repeat < 1:
+        parser.error(f"--repeat must be at least 1, got {args.repeat}")
+    if args.seed < 0:
+        parser.error(f"--seed must be 0 or more, got {args.seed}")
     config = TeleopConfig()
     full_loop(args.tasks[0], args.seed, replace(config, max_duration=0.2))  # compile, load
     print(

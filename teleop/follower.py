@@ -231,12 +231,15 @@ class Follower:
         terms at the measured joints and does the control law and the estimation; pinocchio
         itself gives the tool Jacobian of the wrench map at 100 Hz.
         """
-        pm, pd = self._pin_model, self._pin_data
         if self._step_count % WRENCH_MAP_PERIOD == 0:
             self._measure()  # the Jacobian needs this step's reading first
             row = -1
             jac = pin.computeFrameJacobian(
-                pm, pd, self.q, self.dynamics.tool_frame, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+                self._pin_model,
+                self._pin_data,
+                self.q,
+                self.dynamics.tool_frame,
+                pin.ReferenceFrame.LOCAL_WORLD_ALIGNED,
             )
             self._wrench_map = wrench_map(
                 jac[:, :ARM_DOF], self.config.observer.wrench_regularisation

@@ -6,6 +6,7 @@ import pytest
 from teleop.config import HOME_Q, ImpedanceConfig
 from teleop.ground_truth import contact_wrench
 from teleop.impedance import JointImpedance
+from teleop.session import Episode
 from teleop.tasks.base import RobotGeoms
 
 from .helpers import apply_at_tool, follower_in_empty_scene, ik_step, predicted_offset, run
@@ -95,8 +96,6 @@ def test_reflex_stops_and_holds_and_records_the_event() -> None:
 def test_samples_keep_their_readings_while_the_follower_overwrites_its_buffers() -> None:
     # The control kernel writes the measured joints and the estimates in place each step;
     # a sample must hold copies, or every recorded sample would show the last step.
-    from teleop.session import Episode
-
     with Episode("pump_bottle", 0, render=False) as episode:
         samples = episode.samples()
         first, second = next(samples), next(samples)
