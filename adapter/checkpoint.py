@@ -1,7 +1,7 @@
 """Adapter checkpoints: safetensors for the weights and the optimiser, JSON for the rest.
 
 RUN/config.json                      adapter config, training config, residual manifest,
-                                     status (steps done of steps planned: adapter.run_status)
+                                     status (steps done of steps planned: core.run.run_status)
 RUN/checkpoints/step_NNNNNNN/        model.safetensors, optimizer.safetensors, state.json
 RUN/latest.json                      which checkpoint is the newest
 
@@ -20,13 +20,12 @@ from safetensors import SafetensorError
 from safetensors.torch import load_file, save_file
 from torch import nn
 
-from adapter.atomic_file import write_failure, write_json_atomic
 from adapter.config import AdapterConfig
 from adapter.model import ResidualAdapter
-from teleop.errors import ConfigError, InputFileError
-
-CONFIG = "config.json"
-LATEST = "latest.json"
+from core.errors import ConfigError, InputFileError
+from core.partial import partial_path
+from core.run.atomic_file import write_failure, write_json_atomic
+from core.run.run_folder import CONFIG, LATEST, latest_checkpoint, load_run_config
 
 
 def save_checkpoint(
@@ -35,7 +34,7 @@ def save_checkpoint(
     """Write one checkpoint atomically and point ``latest.json`` at it. On failure (a full
     disk) nothing of it is left and the previous checkpoints stay."""
     folder = run / "checkpoints" / f"step_{step:07d}"
-    tmp = folder.with_name(folder.name + ".partial")
+    tmp = partial_path(folder)
     try:
         _write_checkpoint(tmp, step, model, optimizer, state)
     except BaseException as exc:  # an interrupt too: never a half-written folder
@@ -77,43 +76,6 @@ def save_optimizer(folder: Path, optimizer: torch.optim.Optimizer, state: dict) 
     save_file(tensors, folder / "optimizer.safetensors")
     (folder / "optimizer.json").write_text(json.dumps(meta))
     (folder / "state.json").write_text(json.dumps(state, indent=1))
-
-
-def latest_checkpoint(run: Path) -> Path | None:
-    """The newest checkpoint folder of ``run`` (None when it has none); it must be there."""
-    path = run / LATEST
-    if not path.exists():
-        return None
-    try:
-        folder = run / "checkpoints" / str(json.loads(path.read_text())["checkpoint"])
-    except (ValueError, KeyError, TypeError) as exc:
-        raise InputFileError(path, f"unreadable ({exc})") from None
-    if not (folder / "model.safetensors").is_file():
-        raise InputFileError(path, f"names checkpoint {folder.name}, which is missing")
-    return folder
-
-
-def checkpoint_step(run: Path) -> int:
-    """Training steps behind the newest checkpoint of ``run`` (0 when it has none)."""
-    path = run / LATEST
-    if not path.exists():
-        return 0
-    try:
-        return int(json.loads(path.read_text())["step"])
-    except (ValueError, KeyError, TypeError) as exc:
-        raise InputFileError(path, f"unreadable ({exc})") from None
-
-
-def load_run_config(run: Path) -> dict:
-    try:
-        config = json.loads((run / CONFIG).read_text())
-    except (FileNotFoundError, NotADirectoryError):
-        raise InputFileError(run, "not a training run (no config.json)") from None
-    except (ValueError, OSError) as exc:
-        raise InputFileError(run / CONFIG, f"unreadable ({exc})") from None
-    if not isinstance(config, dict):
-        raise InputFileError(run / CONFIG, "not a run configuration")
-    return config
 
 
 def adapter_config_of(run: Path, config: dict) -> AdapterConfig:

@@ -7,7 +7,7 @@ import json
 from pathlib import Path
 
 from adapter.train_config import TrainConfig
-from teleop.errors import ConfigError, InputFileError, require_output
+from core.errors import ConfigError, InputFileError, require_output
 
 # torch and the training load inside the command, after the run folder is checked: building
 # the parser, and so ``vtb --help``, imports none of them.
@@ -59,8 +59,8 @@ def _cmd_train(args: argparse.Namespace) -> int:
     )
     if args.init is not None and args.resume:
         raise ConfigError("give --init or --resume, not both (a resumed run has its weights)")
-    from adapter.run_status import refuse_unfinished
     from adapter.train import train_adapter
+    from core.run.run_status import refuse_unfinished
 
     if args.init is not None:
         refuse_unfinished(args.init, "--init")

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass
 
-from teleop.errors import ConfigError
+from core.errors import ConfigError
 
 
 @dataclass(frozen=True)

@@ -18,26 +18,19 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
-from adapter.atomic_file import write_json_atomic
 from adapter.batching import Batch, ChunkBatcher
-from adapter.checkpoint import (
-    CONFIG,
-    adapter_config_of,
-    latest_checkpoint,
-    load_optimizer,
-    load_run_config,
-    load_weights,
-    save_checkpoint,
-)
+from adapter.checkpoint import adapter_config_of, load_optimizer, load_weights, save_checkpoint
 from adapter.config import AdapterConfig
-from adapter.interrupt_guard import InterruptGuard
 from adapter.model import ResidualAdapter, parameter_count
-from adapter.resume import check_same_residuals, resume_point
-from adapter.run_status import write_status
 from adapter.train_config import TrainConfig
+from core.errors import ConfigError, InputFileError, OutputExistsError
+from core.run.atomic_file import write_json_atomic
+from core.run.interrupt_guard import InterruptGuard
+from core.run.resume import check_same_residuals, resume_point
+from core.run.run_folder import CONFIG, latest_checkpoint, load_run_config
+from core.run.run_status import write_status
 from dataset.residual_store import ResidualDataset
 from dataset.residual_union import open_residual_sets
-from teleop.errors import ConfigError, InputFileError, OutputExistsError
 
 
 def split_episodes(count: int, fraction: float, seed: int) -> tuple[list[int], list[int]]:

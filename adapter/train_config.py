@@ -6,7 +6,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from teleop.errors import ConfigError, require_positive, require_seed
+from core.errors import ConfigError, require_positive, require_seed
 
 
 @dataclass(frozen=True)

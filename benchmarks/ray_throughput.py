@@ -19,8 +19,9 @@ import time
 from pathlib import Path
 
 import teleop  # noqa: F401  (first: headless GL)
-from recorder.executor import Executor, ProcessExecutor
-from recorder.ray_executor import RayExecutor
+from core.executors.base import Executor
+from core.executors.process_pool import ProcessExecutor
+from core.executors.ray_tasks import RayExecutor
 from recorder.record import record_many
 from teleop.config import TeleopConfig
 

@@ -5,11 +5,11 @@ from __future__ import annotations
 import argparse
 import sys
 
+from core.errors import require_output
 from dataset.backbones.registry import BACKBONE_KINDS, backbone_factory
 from dataset.lerobot_root import require_dataset
 from dataset.residual_choices import Space, Target
 from dataset.video_codecs import CODECS
-from teleop.errors import require_output
 
 # lerobot, torch and the robot model load inside the commands, after their input is checked:
 # building the parser, and so ``vtb --help``, imports none of them.

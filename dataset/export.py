@@ -18,6 +18,7 @@ from pathlib import Path
 
 from tqdm import tqdm
 
+from core.errors import ConfigError, InputFileError, VtbError
 from dataset.export_leftovers import BUILDING, REPLACED, clean_leftovers, work_folder
 from dataset.features import (
     ACTION,
@@ -43,7 +44,6 @@ from dataset.sources import SourceEntry, read_sources, write_sources
 from dataset.video_codecs import CODECS, Codec
 from recorder.reader import episode_files, read_episode
 from recorder.recorded_episode import RecordedEpisode
-from teleop.errors import ConfigError, InputFileError, VtbError
 
 
 @dataclass

@@ -15,7 +15,7 @@ import shutil
 from collections.abc import Callable
 from pathlib import Path
 
-from teleop.errors import ConfigError
+from core.errors import ConfigError
 
 BUILDING = "export"
 """``.ROOT.export-PID``: a dataset being built."""

@@ -15,8 +15,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from core.errors import ConfigError
 from dataset.features import EFFORT, STATE, STATE_NAMES, WRENCH, WRENCH_NAMES
-from teleop.errors import ConfigError
 from teleop.panda_model import ARM_JOINTS
 
 PLAIN_STATE_NAMES: tuple[str, ...] = tuple(STATE_NAMES)

@@ -6,7 +6,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-from teleop.errors import InputFileError
+from core.errors import InputFileError
 
 
 def require_dataset(root: str | Path) -> dict[str, Any]:

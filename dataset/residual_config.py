@@ -4,9 +4,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from core.errors import ConfigError
 from dataset.contact import ContactDetector
 from dataset.residual_choices import Space, Target
-from teleop.errors import ConfigError
 
 
 @dataclass(frozen=True)

@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from teleop.errors import InputFileError
+from core.errors import InputFileError
 
 MANIFEST = "manifest.json"
 STATS = "stats.json"

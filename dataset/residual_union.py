@@ -11,9 +11,9 @@ from __future__ import annotations
 from collections.abc import Sequence
 from pathlib import Path
 
+from core.errors import ConfigError
 from dataset.residual_store import MANIFEST, ResidualEpisode, ResidualSets, check_residual_set
 from dataset.residuals import residual_stats
-from teleop.errors import ConfigError
 
 SAME = ("backbone", "target", "space", "action_names", "force_names")
 """Manifest entries every set must share."""

@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
+from core.errors import ConfigError, require_output
 from dataset.action_space import (
     CARTESIAN_NAMES,
     JOINT_NAMES,
@@ -35,7 +36,6 @@ from dataset.lerobot_root import open_dataset
 from dataset.residual_config import ResidualConfig
 from dataset.residual_store import MANIFEST, STATS, ResidualEpisode
 from dataset.sources import read_sources
-from teleop.errors import ConfigError, require_output
 from teleop.tasks.registry import TASKS
 
 

@@ -12,8 +12,8 @@ import json
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
+from core.errors import InputFileError
 from dataset.features import RECORDING_ID
-from teleop.errors import InputFileError
 
 SOURCES_FILE = "meta/vtb_sources.json"
 

@@ -8,16 +8,16 @@ import time
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from recorder.executor import add_executor_arguments, executor_of
-from teleop.cli import describe, parse_size
-from teleop.config import CameraConfig, TeleopConfig
-from teleop.errors import (
+from core.errors import (
     ConfigError,
     InputFileError,
     require_output,
     require_positive,
     require_seed,
 )
+from core.executors.factory import add_executor_arguments, executor_of
+from teleop.cli import describe, parse_size
+from teleop.config import CameraConfig, TeleopConfig
 from teleop.tasks.registry import DEFAULT_TASK, TASKS
 
 if TYPE_CHECKING:

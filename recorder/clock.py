@@ -14,7 +14,7 @@ from __future__ import annotations
 import os
 import time
 
-from teleop.errors import ConfigError
+from core.errors import ConfigError
 
 EPOCH_VARIABLE = "SOURCE_DATE_EPOCH"
 NS = 1_000_000_000

@@ -9,7 +9,7 @@ from mcap.exceptions import InvalidMagic, McapError
 from mcap.records import Channel, Footer, Message, Metadata, Schema
 from mcap.stream_reader import StreamReader
 
-from teleop.errors import InputFileError
+from core.errors import InputFileError
 
 MAX_RECORD = 256 * 1024 * 1024
 """Bytes; a longer record length is garbage (a cut or corrupt file), not data."""

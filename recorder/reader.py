@@ -1,7 +1,7 @@
 """The one entry point for reading episodes: open, validate, align on the 30 Hz grid.
 
 ``read_episode`` accepts complete and damaged files (``*.mcap`` and ``*.mcap.partial``). It
-raises :class:`~teleop.errors.InputFileError` naming the file and the problem for a file that is
+raises :class:`~core.errors.InputFileError` naming the file and the problem for a file that is
 not MCAP, missing channels, a wrong schema, gaps, non-monotonic times, NaNs or a wrong rate.
 Log times are wall-clock stamps (:mod:`recorder.clock`); ``time`` is simulation seconds from 0.
 """
@@ -15,11 +15,12 @@ from pathlib import Path
 import numpy as np
 from mcap_ros2.decoder import DecoderFactory
 
+from core.errors import InputFileError
+from core.partial import PARTIAL_SUFFIX
 from recorder.mcap_records import McapContents, read_contents
 from recorder.metadata import FINAL_RECORD, START_RECORD, EpisodeHeader, EpisodeOutcome
 from recorder.recorded_episode import RecordedEpisode, RecordedEvent
 from recorder.ros2_types import SPEC_BY_TOPIC, TOPICS, Topic
-from teleop.errors import InputFileError
 
 SAMPLE_RATE = 30.0
 """Hz, the recorded sample rate."""
@@ -190,7 +191,7 @@ def read_episode(path: str | Path, *, images: bool = True) -> RecordedEpisode:
         and final.get("complete") == "true"
         and contents.has_footer
         and not contents.damage
-        and not path.name.endswith(".partial")
+        and not path.name.endswith(PARTIAL_SUFFIX)
     )
     _check_channels(path, contents)
     image_topics = frozenset({Topic.LEFT_IMAGE.value, Topic.WRIST_IMAGE.value})

@@ -6,13 +6,15 @@ from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
+from core.errors import ConfigError, OutputExistsError
+from core.executors.base import Executor, report_progress
+from core.executors.factory import runs_here
+from core.executors.process_pool import ProcessExecutor
 from recorder.clock import recording_start_ns
-from recorder.executor import Executor, ProcessExecutor, report_progress, runs_here
 from recorder.metadata import EpisodeHeader, EpisodeOutcome, software_versions
 from recorder.scene_frames import SceneFrames, scene_frames
 from recorder.writer import EpisodeWriter, LeftoverPartialError, partial_path
 from teleop.config import TeleopConfig
-from teleop.errors import ConfigError, OutputExistsError
 from teleop.sample import EpisodeResult, Sample
 from teleop.session import Episode
 from teleop.tasks.registry import TASKS

@@ -8,10 +8,10 @@ from pathlib import Path
 from mcap.writer import CompressionType
 from mcap.writer import Writer as McapWriter
 
+from core.errors import InputFileError, OutputExistsError
 from recorder.mcap_records import read_contents
 from recorder.metadata import FINAL_RECORD
 from recorder.writer import LIBRARY
-from teleop.errors import InputFileError, OutputExistsError
 
 RECOVERY_RECORD = "recovery"
 

@@ -7,10 +7,10 @@ from pathlib import Path
 
 import numpy as np
 
+from core.errors import InputFileError
 from recorder.mcap_records import read_contents
 from recorder.reader import read_episode
 from recorder.ros2_types import SPEC_BY_TOPIC
-from teleop.errors import InputFileError
 
 
 @dataclass(frozen=True)

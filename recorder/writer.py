@@ -20,6 +20,8 @@ from mcap.writer import CompressionType
 from mcap.writer import Writer as McapWriter
 from mcap_ros2._dynamic import serialize_dynamic
 
+from core.errors import OutputExistsError
+from core.partial import PARTIAL_SUFFIX, partial_path
 from recorder.cdr_templates import TfMessageEncoder, restamp
 from recorder.clock import log_time_ns
 from recorder.messages import stamp
@@ -37,20 +39,13 @@ from recorder.ros2_types import (
 )
 from recorder.sample_encoder import SampleEncoder
 from recorder.scene_frames import SceneFrames, Transform
-from teleop.errors import OutputExistsError
 from teleop.sample import Sample
 
-PARTIAL_SUFFIX = ".partial"
 LIBRARY = "vt-bridge-studio recorder"
 SCENE_TOPICS = frozenset(
     {Topic.ROBOT_DESCRIPTION, Topic.TF_STATIC, Topic.TF, Topic.LEFT_INFO, Topic.WRIST_INFO}
 )
 """Written only when the writer is given the scene's frames."""
-
-
-def partial_path(path: Path) -> Path:
-    """Where ``path`` is written until it is complete."""
-    return path.with_name(path.name + PARTIAL_SUFFIX)
 
 
 class LeftoverPartialError(OutputExistsError):

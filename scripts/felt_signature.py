@@ -18,8 +18,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+from core.errors import OutputExistsError, VtbError  # noqa: E402
 from recorder.reader import episode_files, read_episode  # noqa: E402
-from teleop.errors import OutputExistsError, VtbError  # noqa: E402
 
 
 def main() -> None:

@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from core.errors import VtbError
 from dataset.action_space import ChunkKinematics
 from dataset.backbone import Backbone
 from dataset.backbones.registry import make_backbone
@@ -29,7 +30,6 @@ from dataset.contact import ContactDetector
 from dataset.features import ENV_STATE, STATE, joint_state
 from dataset.residual_store import MANIFEST, ResidualEpisode, read_json
 from recorder.reader import read_episode
-from teleop.errors import VtbError
 from teleop.tasks.registry import TASKS
 
 

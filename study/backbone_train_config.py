@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from teleop.errors import require_positive, require_seed
+from core.errors import require_positive, require_seed
 
 
 @dataclass(frozen=True)

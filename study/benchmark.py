@@ -16,17 +16,17 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from adapter.atomic_file import write_json_atomic, write_text_atomic
-from adapter.checkpoint import checkpoint_step
 from adapter.train import TrainConfig, train_adapter
+from core.executors.base import Executor
+from core.partial import PARTIAL_SUFFIX
+from core.run.atomic_file import write_json_atomic, write_text_atomic
+from core.run.run_folder import checkpoint_step
 from dataset.action_space import Target
 from dataset.backbones.registry import make_backbone
 from dataset.export import export
 from dataset.residual_config import ResidualConfig
 from dataset.residuals import build_residuals
-from recorder.executor import Executor
 from recorder.record import record_many, targets
-from recorder.writer import PARTIAL_SUFFIX
 from study.dagger import DaggerConfig, run_dagger
 from study.evaluate import EvalResult, TrialOutcome, evaluate
 from study.report import render_report

@@ -8,12 +8,7 @@ import argparse
 from pathlib import Path
 
 from adapter.force_update import ForceUpdate
-from dataset.backbones.registry import make_backbone
-from recorder.executor import add_executor_arguments, executor_of
-from study import corrections_cli, train_cli
-from study.eval_result import partial_results_path, write_partial_results, write_results
-from study.study_config import CHUNK_FORCE_METHOD, METHODS, TRIAL_LIMIT, StudyConfig
-from teleop.errors import (
+from core.errors import (
     ConfigError,
     Interrupted,
     OutputExistsError,
@@ -21,6 +16,12 @@ from teleop.errors import (
     require_positive,
     require_seed,
 )
+from core.executors.factory import add_executor_arguments, executor_of
+from core.partial import partial_path
+from dataset.backbones.registry import make_backbone
+from study import corrections_cli, train_cli
+from study.eval_result import write_partial_results, write_results
+from study.study_config import CHUNK_FORCE_METHOD, METHODS, TRIAL_LIMIT, StudyConfig
 from teleop.tasks.registry import TASKS
 
 # torch, the simulation and the study's stages load inside the commands, after their input is
@@ -43,7 +44,7 @@ def _cmd_eval(args: argparse.Namespace) -> int:
     if args.force_update != ForceUpdate.TICK.value and args.adapter is None:
         raise ConfigError(f"--force-update {args.force_update} needs --adapter")
     json_path = require_output("--json", args.json)
-    partial = partial_results_path(json_path)
+    partial = partial_path(json_path)
     if partial.exists() and not args.resume:
         raise OutputExistsError(partial)
     out = require_output("--out", args.out, may_exist=True, folder=True)

@@ -12,11 +12,11 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from adapter.train_config import TrainConfig
+from core.errors import require_output
 from dataset.backbones.registry import make_backbone
 from study.dagger_config import DaggerConfig
 from teleop.cli import describe, parse_size
 from teleop.config import CameraConfig
-from teleop.errors import require_output
 from teleop.tasks.registry import DEFAULT_TASK, TASKS
 
 if TYPE_CHECKING:

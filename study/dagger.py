@@ -21,10 +21,11 @@ from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
 
-from adapter.atomic_file import write_json_atomic
-from adapter.checkpoint import load_run_config
-from adapter.run_status import refuse_unfinished, run_status
 from adapter.train import train_adapter
+from core.errors import ConfigError, InputFileError, require_positive, require_seed
+from core.run.atomic_file import write_json_atomic
+from core.run.run_folder import load_run_config
+from core.run.run_status import refuse_unfinished, run_status
 from dataset.action_space import Space, Target
 from dataset.backbone import Backbone
 from dataset.export import export
@@ -33,7 +34,6 @@ from dataset.residuals import build_residuals
 from recorder.reader import episode_files
 from study.dagger_config import DaggerConfig
 from study.record_policy import PolicyRecording, operator_effort, record_policy
-from teleop.errors import ConfigError, InputFileError, require_positive, require_seed
 from teleop.tasks.registry import TASKS
 
 STATE_FILE = "dagger.json"

@@ -11,10 +11,10 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-from adapter.atomic_file import write_json_atomic
-from teleop.errors import OutputExistsError
+from core.errors import OutputExistsError
+from core.partial import partial_path
+from core.run.atomic_file import write_json_atomic
 
-PARTIAL_SUFFIX = ".partial"
 UNFINISHED = "unfinished"
 """Key of a partial file's entries: ``{"trials_planned": N}``."""
 
@@ -82,11 +82,7 @@ def write_results(results: list[EvalResult], path: Path) -> None:
     write_json_atomic(path, [r.to_dict() for r in results])
 
 
-def partial_results_path(path: Path) -> Path:
-    return path.with_name(path.name + PARTIAL_SUFFIX)
-
-
 def write_partial_results(result: EvalResult, path: Path, planned: int) -> Path:
     """The trials done so far, beside the final ``path``, marked unfinished."""
     entry = {**result.to_dict(), UNFINISHED: {"trials_planned": planned}}
-    return write_json_atomic(partial_results_path(path), [entry])
+    return write_json_atomic(partial_path(path), [entry])

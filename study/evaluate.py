@@ -15,17 +15,27 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-from adapter.checkpoint import load_adapter, load_run_config
+from adapter.checkpoint import load_adapter
 from adapter.force_update import ForceUpdate
 from adapter.model import ResidualAdapter
 from adapter.policy import SlowFastPolicy
-from adapter.run_status import refuse_unfinished
+from core.errors import (
+    ConfigError,
+    InputFileError,
+    OutputExistsError,
+    require_positive,
+    require_seed,
+)
+from core.executors.base import Executor
+from core.executors.factory import runs_here
+from core.executors.process_pool import ProcessExecutor
+from core.run.run_folder import load_run_config
+from core.run.run_status import refuse_unfinished
 from dataset.action_space import Space
 from dataset.backbone import Backbone
 from dataset.backbones.registry import make_backbone
 from dataset.force_state import reads_force
 from dataset.torch_threads import rollout_threads, use_rollout_threads
-from recorder.executor import Executor, ProcessExecutor, runs_here
 from recorder.reader import read_episode
 from recorder.record import episode_id, record_episode
 from recorder.writer import partial_path
@@ -45,13 +55,6 @@ from study.train_backbone import refuse_unfinished_backbone
 from study.train_refiner import load_refiner
 from teleop.command_source import CommandSource
 from teleop.config import TeleopConfig
-from teleop.errors import (
-    ConfigError,
-    InputFileError,
-    OutputExistsError,
-    require_positive,
-    require_seed,
-)
 from teleop.session import Episode, episode_rngs
 from teleop.tasks.base import Task
 from teleop.tasks.registry import TASKS

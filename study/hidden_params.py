@@ -18,10 +18,10 @@ from pathlib import Path
 
 import numpy as np
 
+from core.errors import ConfigError, InputFileError
 from dataset.residual_store import MANIFEST, read_json
 from dataset.sources import read_sources
 from recorder.reader import read_episode
-from teleop.errors import ConfigError, InputFileError
 
 HIDDEN_FILE = "hidden.json"
 

@@ -15,10 +15,11 @@ import numpy as np
 import torch
 from torch import nn
 
-from adapter.checkpoint import adapter_config_of, latest_checkpoint, load_run_config, load_weights
+from adapter.checkpoint import adapter_config_of, load_weights
 from adapter.config import AdapterConfig
 from adapter.model import ResidualAdapter, decoder_mlp
-from teleop.errors import ConfigError, InputFileError
+from core.errors import ConfigError, InputFileError
+from core.run.run_folder import latest_checkpoint, load_run_config
 
 PRIVILEGED_KEY = "privileged"
 """The section of a run's ``config.json`` that marks it privileged and names its inputs."""

@@ -8,10 +8,10 @@ import numpy as np
 import torch
 
 from adapter.policy import SlowFastPolicy
+from core.errors import ConfigError
 from dataset.backbone import Backbone
 from study.privileged_adapter import PrivilegedResidualAdapter
 from teleop.command_source import FollowerReadout
-from teleop.errors import ConfigError
 
 
 class _Conditioned:

@@ -14,10 +14,12 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-from adapter.checkpoint import load_adapter, load_run_config
+from adapter.checkpoint import load_adapter
 from adapter.model import ResidualAdapter
 from adapter.policy import SlowFastPolicy
-from adapter.run_status import refuse_unfinished
+from core.errors import InputFileError, require_positive, require_seed
+from core.run.run_folder import load_run_config
+from core.run.run_status import refuse_unfinished
 from dataset.action_space import Space
 from dataset.backbone import Backbone
 from dataset.torch_threads import rollout_threads
@@ -25,7 +27,6 @@ from recorder.reader import read_episode
 from recorder.record import RecordedSummary, record_episode, targets
 from study.train_backbone import refuse_unfinished_backbone
 from teleop.config import CameraConfig, TeleopConfig
-from teleop.errors import InputFileError, require_positive, require_seed
 from teleop.session import Episode, episode_rngs
 from teleop.shared_control import SharedControl, shared_control
 from teleop.tasks.base import Task

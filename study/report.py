@@ -8,10 +8,10 @@ import json
 from collections.abc import Callable
 from pathlib import Path
 
-from adapter.atomic_file import write_text_atomic
+from core.errors import ConfigError, InputFileError, OutputExistsError
+from core.run.atomic_file import write_text_atomic
 from study.eval_result import UNFINISHED
 from study.stats import mcnemar_exact, wilson_interval
-from teleop.errors import ConfigError, InputFileError, OutputExistsError
 from teleop.tasks.registry import TASKS
 
 TASK_ORDER = ["pump_bottle", "clean_whiteboard", "insert_plug", "flip_rocker_switch"]

@@ -5,8 +5,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from core.errors import ConfigError, require_positive
 from study.dagger_config import DaggerConfig
-from teleop.errors import ConfigError, require_positive
 
 TRIAL_LIMIT = 90.0
 """s, the paper's time limit per trial."""

@@ -23,9 +23,11 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
-from adapter.atomic_file import write_failure
 from adapter.checkpoint import load_optimizer, load_weights, save_optimizer
-from adapter.interrupt_guard import InterruptGuard
+from core.errors import ConfigError, InputFileError, OutputExistsError
+from core.partial import partial_path
+from core.run.atomic_file import write_failure
+from core.run.interrupt_guard import InterruptGuard
 from dataset.backbones.lerobot_policy import SUMMARY
 from dataset.features import ACTION, EFFORT, ENV_STATE, STATE, WRENCH
 from dataset.force_state import (
@@ -37,7 +39,6 @@ from dataset.force_state import (
 )
 from dataset.lerobot_root import open_dataset
 from study.backbone_train_config import BackboneTrainConfig
-from teleop.errors import ConfigError, InputFileError, OutputExistsError
 
 TRAIN_STATE = "training_state"
 """Folder in the checkpoint: optimiser state and step, for ``--resume``."""
@@ -230,7 +231,7 @@ def _resumed_config(out: Path, root: Path, cfg: BackboneTrainConfig) -> Backbone
 def _save(out: Path, policy, pre, post, optimizer: torch.optim.Optimizer, summary: dict) -> None:
     """The lerobot checkpoint, the summary and the training state, built beside ``out`` and
     moved into place whole (replacing an unfinished one)."""
-    tmp = out.with_name(out.name + ".partial")
+    tmp = partial_path(out)
     shutil.rmtree(tmp, ignore_errors=True)
     try:
         policy.save_pretrained(tmp)

@@ -8,8 +8,8 @@ import json
 
 from adapter.cli import check_run_output
 from adapter.train_config import TrainConfig
+from core.errors import require_output
 from study.backbone_train_config import BackboneTrainConfig
-from teleop.errors import require_output
 
 # torch, lerobot and the trainings load inside the commands, after the output is checked:
 # building the parser, and so ``vtb --help``, imports none of them.

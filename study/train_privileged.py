@@ -8,12 +8,12 @@ from pathlib import Path
 
 import numpy as np
 
-from adapter.checkpoint import CONFIG
 from adapter.config import AdapterConfig
 from adapter.train import TrainConfig, train_adapter
+from core.errors import ConfigError, InputFileError
+from core.run.run_folder import CONFIG
 from study.hidden_params import HIDDEN_FILE, HiddenTable, hidden_table
 from study.privileged_adapter import HIDDEN_EMBED, PRIVILEGED_KEY, PrivilegedResidualAdapter
-from teleop.errors import ConfigError, InputFileError
 
 METHOD = "privileged-residual"
 LABEL = "PRIVILEGED bound: reads the episode's hidden simulation parameters; never deployable"

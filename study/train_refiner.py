@@ -14,28 +14,22 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
-from adapter.atomic_file import write_json_atomic
-from adapter.checkpoint import (
-    CONFIG,
-    latest_checkpoint,
-    load_optimizer,
-    load_run_config,
-    load_weights,
-    save_checkpoint,
-)
-from adapter.interrupt_guard import InterruptGuard
-from adapter.resume import check_same_residuals, resume_point
-from adapter.run_status import write_status
+from adapter.checkpoint import load_optimizer, load_weights, save_checkpoint
 from adapter.train import split_episodes
-from dataset.residual_store import ResidualDataset, check_residual_set
-from study.refiner import ChunkRefiner, RefinerConfig
-from teleop.errors import (
+from core.errors import (
     ConfigError,
     InputFileError,
     OutputExistsError,
     require_positive,
     require_seed,
 )
+from core.run.atomic_file import write_json_atomic
+from core.run.interrupt_guard import InterruptGuard
+from core.run.resume import check_same_residuals, resume_point
+from core.run.run_folder import CONFIG, latest_checkpoint, load_run_config
+from core.run.run_status import write_status
+from dataset.residual_store import ResidualDataset, check_residual_set
+from study.refiner import ChunkRefiner, RefinerConfig
 
 
 @dataclass(frozen=True)

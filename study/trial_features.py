@@ -11,9 +11,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from core.errors import InputFileError
 from recorder.recorded_episode import RecordedEpisode
 from study.diagnose_rules import TaskRule
-from teleop.errors import InputFileError
 
 CONTACT_N = 3.0
 """N of true contact force at the tool that counts as touching (the residual dataset's

@@ -6,8 +6,8 @@ import argparse
 import time
 from typing import TYPE_CHECKING
 
+from core.errors import ConfigError, require_seed
 from teleop.config import CameraConfig, TeleopConfig
-from teleop.errors import ConfigError, require_seed
 from teleop.tasks.registry import DEFAULT_TASK, TASKS
 
 if TYPE_CHECKING:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from teleop.errors import ConfigError
+from core.errors import ConfigError
 
 ARM_DOF = 7
 """Arm joints of the Panda; the model has two more (the fingers)."""

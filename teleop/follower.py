@@ -9,8 +9,8 @@ import numpy as np
 import pinocchio as pin
 from numba import njit
 
+from core.errors import SimulationError
 from teleop.config import ARM_DOF, TeleopConfig
-from teleop.errors import SimulationError
 from teleop.impedance import JointImpedance, clamp, rate_limited_torque
 from teleop.observer import MomentumObserver, momentum_update, wrench_map
 from teleop.panda_model import ARM_JOINTS, FINGER_JOINTS, TOOL_FRAME, PandaDynamics, ToolSpec

@@ -17,8 +17,8 @@ import mujoco
 import numpy as np
 import pinocchio as pin
 
+from core.errors import VtbError
 from teleop.config import ARM_DOF
-from teleop.errors import VtbError
 
 ARM_JOINTS: tuple[str, ...] = tuple(f"panda_joint{i}" for i in range(1, ARM_DOF + 1))
 FINGER_JOINTS: tuple[str, ...] = ("panda_finger_joint1", "panda_finger_joint2")

@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import Callable, Iterator
 from typing import TypeVar
 
-from teleop.errors import DuplicateNameError, UnknownNameError
+from core.errors import DuplicateNameError, UnknownNameError
 
 T = TypeVar("T")
 

@@ -27,7 +27,7 @@ import numpy as np
 import pinocchio as pin
 from numba import njit
 
-from teleop.errors import VtbError
+from core.errors import VtbError
 
 # Columns of TreeModel.floats, one row per joint.
 _ROT, _POS, _AXIS, _MASS, _LEVER, _INERTIA = 0, 9, 12, 15, 16, 19

@@ -7,8 +7,8 @@ import sys
 import time
 from pathlib import Path
 
+from core.errors import ConfigError, require_output
 from dataset.lerobot_root import require_dataset
-from teleop.errors import ConfigError, require_output
 
 # Rerun, matplotlib, MCAP and the robot model load inside the commands: a refused path or flag
 # returns at once, and building the parser (``vtb --help``) imports none of them.

@@ -8,9 +8,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from core.errors import InputFileError
+from core.partial import PARTIAL_SUFFIX
 from recorder.recorded_episode import RecordedEpisode
-from recorder.writer import PARTIAL_SUFFIX
-from teleop.errors import InputFileError
 
 
 def incompleteness(episode: RecordedEpisode) -> str:

@@ -8,9 +8,10 @@ import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
+from core.errors import ConfigError, OutputExistsError
+from core.partial import partial_path
 from dataset.lerobot_root import open_dataset
 from recorder.messages import encode_jpeg
-from teleop.errors import ConfigError, OutputExistsError
 from viewer.rerun_log import TIMELINE
 from viewer.view import APPLICATION_ID
 
@@ -38,7 +39,7 @@ def save_dataset_view(
     rows = ds.hf_dataset.select(range(start, stop)).with_format("numpy")
     times = [rr.TimeColumn(TIMELINE, duration=np.asarray(rows["timestamp"], dtype=float))]
     base = f"dataset/episode_{episode:06d}"
-    tmp = out.with_name(out.name + ".partial")
+    tmp = partial_path(out)
     tmp.unlink(missing_ok=True)
     rec = rr.RecordingStream(APPLICATION_ID, recording_id=f"{root.name}_{episode}")
     scalar_keys = [

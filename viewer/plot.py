@@ -9,7 +9,8 @@ import matplotlib
 matplotlib.use("Agg")  # headless: never needs a display
 import matplotlib.pyplot as plt  # noqa: E402
 
-from teleop.errors import OutputExistsError  # noqa: E402
+from core.errors import OutputExistsError  # noqa: E402
+from core.partial import partial_path  # noqa: E402
 from viewer.profiles import ZProfile  # noqa: E402
 
 
@@ -34,8 +35,8 @@ def plot_profiles(profiles: list[ZProfile], out: Path, title: str = "") -> Path:
         ax.legend(fontsize=7, loc="best")
     fig.suptitle(title or "Interaction profiles along the z-axis")
     fig.tight_layout()
-    tmp = out.with_name(out.stem + ".partial" + out.suffix)
-    fig.savefig(tmp, dpi=120)
+    tmp = partial_path(out)
+    fig.savefig(tmp, dpi=120, format=out.suffix.lstrip(".") or None)
     plt.close(fig)
     tmp.rename(out)
     return out

@@ -8,9 +8,10 @@ from pathlib import Path
 
 import rerun as rr
 
+from core.errors import ConfigError, OutputExistsError
+from core.partial import partial_path
 from recorder.reader import read_episode
 from recorder.recorded_episode import RecordedEpisode
-from teleop.errors import ConfigError, OutputExistsError
 from viewer.blueprint import contact_blueprint
 from viewer.rerun_log import log_episode
 
@@ -45,7 +46,7 @@ def save_view(episodes: list[RecordedEpisode], out: Path) -> Path:
     """Write an .rrd with the contact blueprint; the file appears only when complete."""
     if out.exists():
         raise OutputExistsError(out)
-    tmp = out.with_name(out.name + ".partial")
+    tmp = partial_path(out)
     tmp.unlink(missing_ok=True)
     rec = rr.RecordingStream(APPLICATION_ID, recording_id=episodes[0].episode_id)
     roots = [e.episode_id for e in episodes]

@@ -8,11 +8,11 @@ import sys
 
 import teleop  # noqa: F401  (sets the headless GL backend before mujoco loads)
 from adapter import cli as adapter_cli
+from core.errors import Interrupted, VtbError, os_error_text
 from dataset import cli as dataset_cli
 from recorder import cli as recorder_cli
 from study import cli as study_cli
 from teleop import cli as teleop_cli
-from teleop.errors import Interrupted, VtbError, os_error_text
 from viewer import cli as viewer_cli
 from vtb import demo
 

@@ -7,8 +7,9 @@ import shutil
 import time
 from pathlib import Path
 
+from core.errors import OutputExistsError
+from core.partial import partial_path
 from teleop.cli import describe
-from teleop.errors import OutputExistsError
 from teleop.tasks.registry import DEFAULT_TASK, TASKS
 
 # The simulation and the recorder load inside the command, after its input is checked:
@@ -27,7 +28,7 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     from recorder.verify import verify_file
     from teleop.session import Episode
 
-    work = out.with_name(out.name + ".partial")
+    work = partial_path(out)
     if work.exists():
         shutil.rmtree(work)
     work.mkdir(parents=True)

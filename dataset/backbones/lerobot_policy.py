@@ -15,10 +15,10 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from core.errors import ConfigError, InputFileError
 from dataset.backbone import Backbone, Observation
 from dataset.features import STATE
 from dataset.force_state import PLAIN_STATE_NAMES, state_layout
-from teleop.errors import ConfigError, InputFileError
 
 SUMMARY = "vtb_backbone.json"
 """Written beside the weights by ``vtb train-backbone``: inputs, state names, training."""

@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import TYPE_CHECKING
 
-from teleop.errors import ConfigError
+from core.errors import ConfigError
 from teleop.registry import Registry
 
 if TYPE_CHECKING:

@@ -6,7 +6,7 @@ import torch
 
 from adapter.config import AdapterConfig
 from adapter.model import ResidualAdapter, parameter_count
-from teleop.errors import ConfigError
+from core.errors import ConfigError
 
 
 def test_default_has_0_98m_parameters_within_2_percent() -> None:

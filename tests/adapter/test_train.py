@@ -7,14 +7,15 @@ import numpy as np
 import pytest
 import torch
 
-from adapter.checkpoint import latest_checkpoint, load_adapter
+from adapter.checkpoint import load_adapter
 from adapter.config import AdapterConfig
 from adapter.train import TrainConfig, split_episodes, train_adapter
+from core.errors import OutputExistsError
+from core.run.run_folder import latest_checkpoint
 from dataset.backbones.hold import HoldBackbone
 from dataset.residual_config import ResidualConfig
 from dataset.residual_store import ResidualEpisode
 from dataset.residuals import build_residuals
-from teleop.errors import OutputExistsError
 from vtb.cli import main
 
 SMALL = AdapterConfig(d_model=32, heads=2, layers=1, feedforward=64, step_dim=16, hidden=64)

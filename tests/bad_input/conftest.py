@@ -12,7 +12,7 @@ from types import SimpleNamespace
 import pytest
 
 from adapter.train import TrainConfig, train_adapter
-from teleop.errors import Interrupted
+from core.errors import Interrupted
 from tests.adapter.test_train import SMALL
 from tests.bad_input.refusal import signal_when
 from tests.bad_input.residual_fixture import synthetic_residuals

@@ -10,8 +10,9 @@ import subprocess
 import sys
 import time
 
-from adapter.checkpoint import latest_checkpoint, load_adapter
-from adapter.run_status import run_status
+from adapter.checkpoint import load_adapter
+from core.run.run_folder import latest_checkpoint
+from core.run.run_status import run_status
 from tests.bad_input.refusal import signal_when
 from vtb.cli import main
 

@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 import torch
 
+from core.errors import InputFileError, UnknownNameError
 from dataset.backbones.registry import BACKBONE_KINDS, make_backbone
 from dataset.features import ENV_STATE, STATE
-from teleop.errors import InputFileError, UnknownNameError
 
 from .small_act import small_act
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from core.errors import ConfigError
 from dataset.backbones.hold import HoldBackbone
 from dataset.features import ACTION, STATE, episode_frames
 from dataset.residual_config import ResidualConfig
@@ -12,7 +13,6 @@ from dataset.residuals import build_episode, passive_keep
 from recorder.reader import read_episode
 from recorder.record import record_episode
 from teleop.config import TeleopConfig
-from teleop.errors import ConfigError
 from teleop.intervention import InterventionTrigger
 from teleop.leader import Leader
 from teleop.operator import ScriptedOperator

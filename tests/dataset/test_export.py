@@ -7,12 +7,12 @@ import numpy as np
 import pytest
 import torch
 
+from core.errors import VtbError
 from dataset import export as export_module
 from dataset.export import export
 from dataset.features import ACTION, EFFORT, ENV_STATE, STATE, WRENCH
 from dataset.sources import read_sources
 from recorder.reader import read_episode
-from teleop.errors import VtbError
 
 from .small_act import small_act
 

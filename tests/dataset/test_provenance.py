@@ -8,10 +8,10 @@ from pathlib import Path
 
 import pytest
 
+from core.errors import InputFileError
 from dataset.export import export
 from dataset.features import RECORDING_ID
 from dataset.sources import SOURCES_FILE, read_sources
-from teleop.errors import InputFileError
 
 ROOT = Path(__file__).parents[2]
 

@@ -5,6 +5,7 @@ import json
 import numpy as np
 import pytest
 
+from core.errors import OutputExistsError
 from dataset.action_space import Space, Target
 from dataset.backbone import Backbone
 from dataset.contact import ContactDetector
@@ -12,7 +13,6 @@ from dataset.features import ACTION, STATE, WRENCH
 from dataset.residual_config import ResidualConfig
 from dataset.residual_store import ResidualDataset, ResidualEpisode
 from dataset.residuals import build_residuals
-from teleop.errors import OutputExistsError
 from vtb.cli import main
 
 

@@ -10,11 +10,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from core.errors import ConfigError
 from dataset.export import export
 from dataset.features import EFFORT, STATE, WRENCH
 from dataset.force_state import FORCE_STATE_NAMES
 from recorder.reader import read_episode
-from teleop.errors import ConfigError
 from vtb.cli import main
 
 ROOT = Path(__file__).parents[2]

@@ -9,12 +9,14 @@ import os
 import numpy as np
 import pytest
 
-from recorder.executor import JobsFailed, ProcessExecutor, make_executor
-from recorder.ray_executor import RayExecutor, require_reachable
+from core.errors import ConfigError
+from core.executors.base import JobsFailed
+from core.executors.factory import make_executor
+from core.executors.process_pool import ProcessExecutor
+from core.executors.ray_tasks import RayExecutor, require_reachable
 from recorder.reader import read_episode
 from recorder.record import record_many
 from recorder.writer import partial_path
-from teleop.errors import ConfigError
 from tests.recorder import flaky_jobs
 from tests.recorder.helpers import SHORT
 

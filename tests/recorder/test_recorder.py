@@ -12,13 +12,13 @@ import pytest
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 
+from core.errors import InputFileError, OutputExistsError
 from recorder.reader import read_episode
 from recorder.record import targets
 from recorder.recover import recover
 from recorder.ros2_types import SHARED_CONTROL_TOPICS, TOPICS, Topic
 from recorder.verify import verify_file
 from recorder.writer import EpisodeWriter, partial_path
-from teleop.errors import InputFileError, OutputExistsError
 
 from .helpers import keep_all, record_short, rewrite
 

@@ -9,9 +9,9 @@ import pytest
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 
+from core.errors import ConfigError
 from recorder.clock import recording_start_ns
 from recorder.reader import read_episode
-from teleop.errors import ConfigError
 
 from .helpers import record_short
 

@@ -4,6 +4,7 @@ from dataclasses import replace
 
 import pytest
 
+from core.errors import ConfigError
 from study.benchmark import (
     CORRECTIONS,
     DEFAULT_METHODS,
@@ -12,7 +13,6 @@ from study.benchmark import (
     correction_method,
     run_study,
 )
-from teleop.errors import ConfigError
 
 
 def test_tiny_study_writes_the_tables(tmp_path) -> None:

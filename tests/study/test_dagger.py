@@ -7,16 +7,16 @@ from pathlib import Path
 
 import pytest
 
-from adapter.checkpoint import load_run_config
 from adapter.config import AdapterConfig
-from adapter.run_status import run_status
 from adapter.train import TrainConfig, train_adapter
+from core.errors import ConfigError
+from core.run.run_folder import load_run_config
+from core.run.run_status import run_status
 from dataset.backbones.hold import HoldBackbone
 from dataset.residual_store import check_residual_set
 from recorder.reader import read_episode
 from study.dagger import DaggerConfig, run_dagger
 from teleop.config import CameraConfig
-from teleop.errors import ConfigError
 from teleop.panda_model import ARM_JOINTS
 from tests.bad_input.residual_fixture import synthetic_residuals
 

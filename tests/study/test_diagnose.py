@@ -6,13 +6,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from core.errors import UnknownNameError
 from recorder.reader import read_episode
 from recorder.record import record_episode
 from study.diagnose import Cause, classify
 from study.diagnose_rules import RULES, rule_for
 from study.trial_features import TrialFeatures
 from teleop.config import TeleopConfig
-from teleop.errors import UnknownNameError
 from teleop.session import Episode
 from teleop.tasks.registry import TASKS
 from vtb.cli import main

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from recorder.ray_executor import RayExecutor
+from core.executors.ray_tasks import RayExecutor
 from recorder.reader import read_episode
 from vtb.cli import main
 

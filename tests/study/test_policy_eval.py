@@ -8,6 +8,7 @@ import pytest
 
 from adapter.force_update import ForceUpdate
 from adapter.train import TrainConfig, train_adapter
+from core.errors import ConfigError, InputFileError, OutputExistsError
 from dataset.backbones.hold import HoldBackbone
 from dataset.backbones.registry import make_backbone
 from dataset.residual_config import ResidualConfig
@@ -16,7 +17,6 @@ from recorder.reader import read_episode
 from study.evaluate import evaluate, write_results
 from study.report import render_report, write_report
 from study.train_backbone import BackboneTrainConfig, train_backbone
-from teleop.errors import ConfigError, InputFileError, OutputExistsError
 from tests.adapter.test_train import SMALL
 from vtb.cli import main
 

@@ -11,6 +11,7 @@ import torch
 from adapter.checkpoint import load_adapter
 from adapter.config import AdapterConfig
 from adapter.train import TrainConfig, train_adapter
+from core.errors import ConfigError, InputFileError
 from dataset.backbones.hold import HoldBackbone
 from dataset.residual_config import ResidualConfig
 from dataset.residual_store import ResidualEpisode
@@ -21,7 +22,6 @@ from study.hidden_params import HIDDEN_FILE, HiddenTable, build_hidden_table, hi
 from study.privileged_adapter import PrivilegedResidualAdapter, load_privileged_adapter
 from study.privileged_policy import PrivilegedPolicy
 from study.train_privileged import train_privileged_adapter
-from teleop.errors import ConfigError, InputFileError
 from teleop.tasks.registry import TASKS
 from tests.adapter.test_train import SMALL
 from vtb.cli import main

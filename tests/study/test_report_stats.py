@@ -5,9 +5,9 @@ import math
 
 import pytest
 
+from core.errors import InputFileError
 from study.report import load_results, render_report
 from study.stats import Z95, mcnemar_exact, wilson_interval
-from teleop.errors import InputFileError
 from vtb.cli import main
 
 

@@ -1,6 +1,6 @@
 import pytest
 
-from teleop.errors import DuplicateNameError, UnknownNameError
+from core.errors import DuplicateNameError, UnknownNameError
 from teleop.registry import Registry
 from teleop.tasks.registry import TASKS
 

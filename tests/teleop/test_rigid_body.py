@@ -4,7 +4,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from teleop.errors import VtbError
+from core.errors import VtbError
 from teleop.panda_model import PandaDynamics
 from teleop.rigid_body import TreeModel, dynamics_terms
 from teleop.tasks.registry import TASKS

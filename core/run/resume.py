@@ -11,8 +11,8 @@ import json
 from collections.abc import Callable
 from pathlib import Path
 
-from adapter.checkpoint import checkpoint_step, latest_checkpoint
-from teleop.errors import ConfigError, InputFileError
+from core.errors import ConfigError, InputFileError
+from core.run.run_folder import checkpoint_step, latest_checkpoint
 
 IDENTITY = (
     "backbone",

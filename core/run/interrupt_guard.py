@@ -12,7 +12,7 @@ import signal
 import threading
 from types import FrameType
 
-from teleop.errors import Interrupted
+from core.errors import Interrupted
 
 SIGNALS = (signal.SIGINT, signal.SIGTERM)
 

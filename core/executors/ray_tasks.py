@@ -19,8 +19,8 @@ import socket
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any, TypeVar
 
-from recorder.executor import RETRIES, Executor, ExecutorKind, JobsFailed
-from teleop.errors import ConfigError
+from core.errors import ConfigError
+from core.executors.base import RETRIES, Executor, ExecutorKind, JobsFailed
 
 J = TypeVar("J")
 R = TypeVar("R")

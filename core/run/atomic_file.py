@@ -11,7 +11,7 @@ from pathlib import Path
 
 from safetensors import SafetensorError
 
-from teleop.errors import OutputWriteError
+from core.errors import OutputWriteError
 
 
 def write_failure(path: Path, exc: BaseException) -> OutputWriteError | None:

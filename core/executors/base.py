@@ -6,19 +6,21 @@ pickle (``fn`` a module-level function) and each job writes its own output where
 says; results come back to the driver. A job may run twice (Ray retries a failed or preempted
 task once), so it must be safe to start again: the recorder's and the evaluation's jobs remove
 the ``.partial`` file an earlier attempt left (the driver refused existing ones before any job
-started) and write a new one, renamed only when it is complete. The Ray executor is in
-:mod:`recorder.ray_executor`, imported only when asked for.
+started) and write a new one, renamed only when it is complete.
+
+This module holds the base class (which runs jobs here, one after the other); the process pool
+is :mod:`core.executors.process_pool`, the Ray executor :mod:`core.executors.ray_tasks`
+(imported only when asked for), and :mod:`core.executors.factory` picks one from the command
+line.
 """
 
 from __future__ import annotations
 
-import argparse
-import multiprocessing as mp
 from collections.abc import Callable, Iterator, Sequence
 from enum import StrEnum
 from typing import Any, TypeVar
 
-from teleop.errors import ConfigError, VtbError
+from core.errors import ConfigError, VtbError
 
 J = TypeVar("J")
 R = TypeVar("R")
@@ -105,88 +107,7 @@ def report_progress(value: float) -> None:
         _progress_queue.put(value)
 
 
-def _init_process(queue: Any, setup: Callable[..., None] | None, setup_args: tuple) -> None:
+def set_progress_queue(queue: Any) -> None:
+    """Where :func:`report_progress` sends values in this process (None: nowhere)."""
     global _progress_queue
     _progress_queue = queue
-    if setup is not None:
-        setup(*setup_args)
-
-
-class ProcessExecutor(Executor):
-    """A pool of ``workers`` spawned processes (each makes its own GL context) per map. The
-    recorder and the evaluation run one worker's jobs in their own process instead
-    (:func:`runs_here`)."""
-
-    streams_progress = True
-
-    def map_unordered(
-        self,
-        fn: Callable[[J], R],
-        jobs: Sequence[J],
-        *,
-        setup: Callable[..., None] | None = None,
-        setup_args: tuple = (),
-        on_progress: Callable[[float], None] | None = None,
-        label: Callable[[J], str] = repr,
-    ) -> Iterator[R]:
-        if not jobs:
-            return
-        ctx = mp.get_context("spawn")
-        queue = ctx.Queue() if on_progress is not None else None
-
-        def drain() -> None:
-            while queue is not None and not queue.empty():
-                on_progress(queue.get())  # type: ignore[misc]
-
-        size = min(self.workers, len(jobs))
-        with ctx.Pool(size, initializer=_init_process, initargs=(queue, setup, setup_args)) as pool:
-            pending = pool.imap_unordered(fn, jobs)
-            for _ in range(len(jobs)):
-                while True:
-                    try:
-                        result = pending.next(timeout=0.2)
-                        break
-                    except mp.TimeoutError:
-                        drain()
-                drain()
-                yield result
-            drain()
-
-
-def runs_here(executor: Executor) -> bool:
-    """Whether a caller should run the jobs itself, one after the other: one local worker."""
-    return executor.kind is ExecutorKind.PROCESS and executor.workers == 1
-
-
-def make_executor(kind: str, workers: int, ray_address: str | None = None) -> Executor:
-    """The executor a command asked for; ``--ray-address`` needs ``--executor ray``."""
-    kind = ExecutorKind(kind)
-    if ray_address is not None and kind is not ExecutorKind.RAY:
-        raise ConfigError("--ray-address needs --executor ray")
-    if kind is ExecutorKind.RAY:
-        from recorder.ray_executor import RayExecutor
-
-        return RayExecutor(workers, ray_address)
-    return ProcessExecutor(workers)
-
-
-def add_executor_arguments(parser: argparse.ArgumentParser) -> None:
-    """``--executor`` and ``--ray-address``, the same on every command that fans out."""
-    parser.add_argument(
-        "--executor",
-        choices=[k.value for k in ExecutorKind],
-        default=ExecutorKind.PROCESS.value,
-        help="process: --workers local processes (default); ray: Ray tasks, on a local Ray "
-        "with --workers CPUs or on the cluster at --ray-address",
-    )
-    parser.add_argument(
-        "--ray-address",
-        metavar="ADDRESS",
-        help="an existing Ray cluster (auto, HOST:PORT or ray://HOST:10001); the output "
-        "folder must be one every node sees at the same path",
-    )
-
-
-def executor_of(args: argparse.Namespace) -> Executor:
-    """The executor of a command's parsed ``--executor``, ``--ray-address`` and ``--workers``."""
-    return make_executor(args.executor, args.workers, args.ray_address)

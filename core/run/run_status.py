@@ -12,9 +12,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from adapter.atomic_file import write_json_atomic
-from adapter.checkpoint import CONFIG, checkpoint_step, load_run_config
-from teleop.errors import ConfigError, InputFileError
+from core.errors import ConfigError, InputFileError
+from core.run.atomic_file import write_json_atomic
+from core.run.run_folder import CONFIG, checkpoint_step, load_run_config
 
 STATUS = "status"
 
