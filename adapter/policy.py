@@ -31,7 +31,7 @@ from dataset.backbone import Backbone
 from dataset.features import ENV_STATE, PERCEPTION_NOISE, STATE, image_key, joint_state
 from dataset.force_state import reads_force, state_with_force
 from teleop.command_source import CommandSource, FollowerReadout, JointCommand
-from teleop.panda_model import ToolSpec
+from teleop.robot.panda_model import ToolSpec
 
 CONTROL_RATE = 30.0
 """Hz, the execution rate of the paper (and of the recorded demonstrations)."""

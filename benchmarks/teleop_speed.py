@@ -32,7 +32,7 @@ import numpy as np  # noqa: E402
 
 from teleop.cameras import CameraRig
 from teleop.config import HOME_Q, TeleopConfig
-from teleop.follower import Follower
+from teleop.robot.follower import Follower
 from teleop.session import Episode
 from teleop.tasks.registry import TASKS
 

@@ -8,7 +8,7 @@ import numpy as np
 from dataset.residual_choices import Space as Space  # re-exported: defined apart, cheap
 from dataset.residual_choices import Target as Target
 from teleop.config import HOME_Q
-from teleop.panda_model import PandaDynamics, ToolSpec
+from teleop.robot.panda_model import PandaDynamics, ToolSpec
 
 JOINT_NAMES = [f"panda_joint{i}" for i in range(1, 8)] + ["gripper"]
 CARTESIAN_NAMES = ["x", "y", "z", "rx", "ry", "rz", "gripper"]

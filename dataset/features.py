@@ -9,7 +9,7 @@ import cv2
 import numpy as np
 
 from recorder.recorded_episode import RecordedEpisode
-from teleop.panda_model import ARM_JOINTS
+from teleop.robot.panda_model import ARM_JOINTS
 
 FPS = 30
 ROBOT_TYPE = "franka_panda_sim"

@@ -17,7 +17,7 @@ import numpy as np
 
 from core.errors import ConfigError
 from dataset.features import EFFORT, STATE, STATE_NAMES, WRENCH, WRENCH_NAMES
-from teleop.panda_model import ARM_JOINTS
+from teleop.robot.panda_model import ARM_JOINTS
 
 PLAIN_STATE_NAMES: tuple[str, ...] = tuple(STATE_NAMES)
 FORCE_STATE_NAMES: tuple[str, ...] = (

@@ -9,7 +9,7 @@ import cv2
 import numpy as np
 
 from recorder.ros2_types import BASE_FRAME, CAMERA_TOPICS, Topic, optical_frame
-from teleop.panda_model import ARM_JOINTS, FINGER_JOINTS
+from teleop.robot.panda_model import ARM_JOINTS, FINGER_JOINTS
 from teleop.sample import Pose, Sample
 
 JOINT_NAMES = [*ARM_JOINTS, *FINGER_JOINTS]

@@ -15,7 +15,7 @@ from enum import StrEnum
 
 import numpy as np
 
-from teleop.panda_model import HAND_BODY, TOOL_FRAME, ToolSpec, panda_urdf_text
+from teleop.robot.panda_model import HAND_BODY, TOOL_FRAME, ToolSpec, panda_urdf_text
 
 TOOL_JOINT = "tool_joint"
 

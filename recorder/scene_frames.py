@@ -21,7 +21,7 @@ import numpy as np
 
 from recorder.robot_description import JointKind, UrdfJoint, robot_description, urdf_joints
 from recorder.ros2_types import BASE_FRAME, optical_frame
-from teleop.panda_model import ARM_JOINTS, FINGER_JOINTS, ToolSpec
+from teleop.robot.panda_model import ARM_JOINTS, FINGER_JOINTS, ToolSpec
 from teleop.scene import CAMERAS, TABLE_TOP
 
 Quat = tuple[float, float, float, float]

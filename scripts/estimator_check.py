@@ -12,8 +12,8 @@ import argparse
 import numpy as np
 
 import teleop  # noqa: F401  (headless GL before mujoco loads)
-from teleop.estimation_error import estimation_error
 from teleop.tasks.registry import TASKS
+from teleop.validation import estimation_error
 
 
 def main() -> None:

@@ -22,11 +22,11 @@ from adapter.policy import CONTROL_RATE, SlowFastPolicy
 from dataset.contact import ContactDetector
 from teleop.command_source import CommandSource, FollowerReadout, JointCommand
 from teleop.config import TeleopConfig
-from teleop.leader import Leader
-from teleop.operator import Phase, ScriptedOperator
-from teleop.operator_plan import OperatorPlan
-from teleop.panda_model import ToolSpec
-from teleop.teleop_source import TeleopSource
+from teleop.operator.plan import OperatorPlan
+from teleop.operator.scripted import Phase, ScriptedOperator
+from teleop.operator.teleop_source import TeleopSource
+from teleop.robot.leader import Leader
+from teleop.robot.panda_model import ToolSpec
 
 METHOD = "expert-at-contact"
 

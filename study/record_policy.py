@@ -3,7 +3,7 @@
 ``vtb record-policy`` lives in the study, not in the recorder: building a policy from a SPEC
 needs the adapter and the backbones, and the recorder (a lower layer) must not import them.
 The recorder's own pieces do the writing (``record_episode``, ``targets``); teleop's
-:mod:`teleop.shared_control` does the sharing. Each file holds ``/policy/command``,
+:mod:`teleop.operator.shared_control` does the sharing. Each file holds ``/policy/command``,
 ``/operator/correction``, ``intervening`` in ``/task/progress`` and, in its ``episode``
 metadata, the policy (backbone id, adapter run) and the operator's effort.
 """
@@ -27,8 +27,8 @@ from recorder.reader import read_episode
 from recorder.record import RecordedSummary, record_episode, targets
 from study.train_backbone import refuse_unfinished_backbone
 from teleop.config import CameraConfig, TeleopConfig
+from teleop.operator.shared_control import SharedControl, shared_control
 from teleop.session import Episode, episode_rngs
-from teleop.shared_control import SharedControl, shared_control
 from teleop.tasks.base import Task
 from teleop.tasks.registry import TASKS
 

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from teleop.command_source import LeaderState, SharedControlState
-from teleop.safety import ReflexEvent
+from teleop.robot.safety import ReflexEvent
 from teleop.tasks.base import TaskProgress, TaskVariation
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from teleop.panda_model import HAND_BODY, ToolSpec, panda_spec
+from teleop.robot.panda_model import HAND_BODY, ToolSpec, panda_spec
 
 TABLE_TOP = 0.0
 """m, height of the table surface; the robot base stands on it at the origin."""

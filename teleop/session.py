@@ -10,15 +10,16 @@ import numpy as np
 from teleop.cameras import CameraRig
 from teleop.command_source import CommandSource
 from teleop.config import ARM_DOF, HOME_Q, TeleopConfig
-from teleop.follower import Follower
-from teleop.ground_truth import contact_wrench
-from teleop.leader import Leader
-from teleop.operator import ScriptedOperator
+from teleop.operator.scripted import ScriptedOperator
+from teleop.operator.teleop_source import TeleopSource
+from teleop.robot.follower import Follower
+from teleop.robot.geoms import RobotGeoms
+from teleop.robot.ground_truth import contact_wrench
+from teleop.robot.leader import Leader
 from teleop.sample import EpisodeResult, Pose, Sample
 from teleop.scene import scene_spec
-from teleop.tasks.base import RobotGeoms, Task, TaskProgress, TaskVariation
+from teleop.tasks.base import Task, TaskProgress, TaskVariation
 from teleop.tasks.registry import TASKS
-from teleop.teleop_source import TeleopSource
 
 MONITOR_PERIOD = 10
 """Physics steps between detector updates (100 Hz)."""

@@ -172,7 +172,7 @@ def test_no_import_cycle_between_sub_packages() -> None:
 
 
 def test_the_layer_packages_import() -> None:
-    for name in ("core", "core.errors", "core.executors.factory", "core.run.atomic_file"):
+    for name in ("core.errors", "core.executors.factory", "teleop.robot", "teleop.operator"):
         importlib.import_module(name)
 
 

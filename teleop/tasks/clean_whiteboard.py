@@ -5,9 +5,10 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from teleop.operator_plan import OperatorPlan
-from teleop.panda_model import HAND_TO_FINGERTIP, ToolSpec
-from teleop.tasks.base import RobotGeoms, Task, TaskMonitor, TaskProgress, TaskVariation, touching
+from teleop.operator.plan import OperatorPlan
+from teleop.robot.geoms import RobotGeoms, touching
+from teleop.robot.panda_model import HAND_TO_FINGERTIP, ToolSpec
+from teleop.tasks.base import Task, TaskMonitor, TaskProgress, TaskVariation
 
 ERASER_HALF = (0.03, 0.05, 0.02)
 """m, half extents of the eraser; its pad sticks 2 cm out of the fingertips."""

@@ -7,9 +7,10 @@ import math
 import mujoco
 import numpy as np
 
-from teleop.operator_plan import OperatorPlan
-from teleop.panda_model import ToolSpec
-from teleop.tasks.base import RobotGeoms, Task, TaskMonitor, TaskProgress, TaskVariation, touching
+from teleop.operator.plan import OperatorPlan
+from teleop.robot.geoms import RobotGeoms, touching
+from teleop.robot.panda_model import ToolSpec
+from teleop.tasks.base import Task, TaskMonitor, TaskProgress, TaskVariation
 
 THROW = 0.2
 """rad, the rocker rests tilted by -THROW (off) or +THROW (on); the joint angle is 0 when off

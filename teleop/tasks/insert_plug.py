@@ -5,9 +5,10 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from teleop.operator_plan import OperatorPlan
-from teleop.panda_model import HAND_TO_FINGERTIP, ToolSpec
-from teleop.tasks.base import RobotGeoms, Task, TaskMonitor, TaskProgress, TaskVariation, touching
+from teleop.operator.plan import OperatorPlan
+from teleop.robot.geoms import RobotGeoms, touching
+from teleop.robot.panda_model import HAND_TO_FINGERTIP, ToolSpec
+from teleop.tasks.base import Task, TaskMonitor, TaskProgress, TaskVariation
 from teleop.tasks.spring_slide import SlideClick, SpringSlide
 
 PLUG_HALF = (0.011, 0.011, 0.035)

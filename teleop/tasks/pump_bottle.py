@@ -5,9 +5,10 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from teleop.operator_plan import OperatorPlan
-from teleop.panda_model import ToolSpec
-from teleop.tasks.base import RobotGeoms, Task, TaskMonitor, TaskProgress, TaskVariation, touching
+from teleop.operator.plan import OperatorPlan
+from teleop.robot.geoms import RobotGeoms, touching
+from teleop.robot.panda_model import ToolSpec
+from teleop.tasks.base import Task, TaskMonitor, TaskProgress, TaskVariation
 from teleop.tasks.spring_slide import SlideClick, SpringSlide
 
 STROKE = 0.015

@@ -13,11 +13,11 @@ from dataset.residuals import build_episode, passive_keep
 from recorder.reader import read_episode
 from recorder.record import record_episode
 from teleop.config import TeleopConfig
-from teleop.intervention import InterventionTrigger
-from teleop.leader import Leader
-from teleop.operator import ScriptedOperator
+from teleop.operator.intervention import InterventionTrigger
+from teleop.operator.scripted import ScriptedOperator
+from teleop.operator.shared_control import SharedControl
+from teleop.robot.leader import Leader
 from teleop.session import Episode, episode_rngs
-from teleop.shared_control import SharedControl
 from tests.teleop.helpers import QUICK_STYLE, SwaySource
 
 H = 10

@@ -22,7 +22,7 @@ from recorder.record import scene_of
 from recorder.ros2_types import MSGDEFS, Ros2Type, Topic, optical_frame
 from recorder.scene_frames import Transform, qmul, rotate
 from teleop.config import CameraConfig, TeleopConfig
-from teleop.panda_model import panda_description_dir
+from teleop.robot.panda_model import panda_description_dir
 from teleop.session import Episode
 
 from .helpers import record_short

@@ -17,7 +17,7 @@ from dataset.residual_store import check_residual_set
 from recorder.reader import read_episode
 from study.dagger import DaggerConfig, run_dagger
 from teleop.config import CameraConfig
-from teleop.panda_model import ARM_JOINTS
+from teleop.robot.panda_model import ARM_JOINTS
 from tests.bad_input.residual_fixture import synthetic_residuals
 
 SMALL = AdapterConfig(d_model=32, heads=2, layers=1, feedforward=64, step_dim=16, hidden=64)

@@ -6,9 +6,9 @@ import numpy as np
 
 from teleop.command_source import CommandSource, FollowerReadout, JointCommand
 from teleop.config import HOME_Q, TeleopConfig
-from teleop.follower import Follower
-from teleop.intervention import TriggerStyle
-from teleop.panda_model import ToolSpec
+from teleop.operator.intervention import TriggerStyle
+from teleop.robot.follower import Follower
+from teleop.robot.panda_model import ToolSpec
 from teleop.scene import scene_spec
 
 

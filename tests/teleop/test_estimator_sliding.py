@@ -2,7 +2,7 @@
 
 import pytest
 
-from teleop.estimation_error import estimation_error
+from teleop.validation import estimation_error
 
 
 @pytest.mark.parametrize(

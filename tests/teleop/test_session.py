@@ -4,7 +4,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from teleop.follower import Follower
+from teleop.robot.follower import Follower
 from teleop.session import Episode
 
 INPUTS = (

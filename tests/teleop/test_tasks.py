@@ -6,12 +6,12 @@ import numpy as np
 import pytest
 
 from teleop.config import CameraConfig, TeleopConfig
-from teleop.leader import Leader
-from teleop.operator import ScriptedOperator
+from teleop.operator.scripted import ScriptedOperator
+from teleop.operator.teleop_source import TeleopSource
+from teleop.robot.leader import Leader
 from teleop.session import Episode, episode_rngs
 from teleop.tasks.base import Task
 from teleop.tasks.registry import TASKS
-from teleop.teleop_source import TeleopSource
 
 from .helpers import HoldSource
 

@@ -4,9 +4,9 @@ click, not on sight."""
 import numpy as np
 import pytest
 
-from teleop.felt_click import Role
-from teleop.operator import Phase, ScriptedOperator
-from teleop.operator_plan import OperatorPlan
+from teleop.operator.felt_click import Role
+from teleop.operator.plan import OperatorPlan
+from teleop.operator.scripted import Phase, ScriptedOperator
 from teleop.session import Episode
 from teleop.tasks.spring_slide import SpringSlide
 

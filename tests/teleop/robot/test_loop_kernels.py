@@ -6,19 +6,18 @@ import pinocchio as pin
 import pytest
 
 from teleop.config import HOME_Q, LeaderConfig
-from teleop.follower import Follower
-from teleop.leader import Leader
-from teleop.operator import (
+from teleop.operator.scripted import (
     HAND_DAMPING,
     HAND_ROT_DAMPING,
     HAND_ROT_STIFFNESS,
     HAND_STIFFNESS,
     ScriptedOperator,
 )
-from teleop.small_linalg import damped_wrench_map, nullspace_projector
+from teleop.robot.follower import Follower
+from teleop.robot.leader import Leader
+from teleop.robot.small_linalg import damped_wrench_map, nullspace_projector
 from teleop.tasks.registry import TASKS
-
-from .helpers import apply_at_tool, follower_in_empty_scene
+from tests.teleop.helpers import apply_at_tool, follower_in_empty_scene
 
 
 def _jacobians() -> list[np.ndarray]:

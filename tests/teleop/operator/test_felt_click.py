@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from teleop.felt_click import VISION_BACKUP, ClickJudge, Role
+from teleop.operator.felt_click import VISION_BACKUP, ClickJudge, Role
 
 
 def _feed(judge: ClickJudge, felt, height, settled=True) -> list[float]:

@@ -4,7 +4,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from teleop.panda_model import TOOL_FRAME, PandaDynamics, ToolSpec, panda_spec
+from teleop.robot.panda_model import TOOL_FRAME, PandaDynamics, ToolSpec, panda_spec
 
 TOOLS = [ToolSpec(), ToolSpec("eraser", 0.12, 0.1, (0.03, 0.05, 0.02))]
 

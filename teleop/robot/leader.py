@@ -9,8 +9,8 @@ from numba import njit
 
 from teleop.command_source import LeaderState
 from teleop.config import ARM_DOF, LeaderConfig
-from teleop.panda_model import HAND_BODY, TOOL_FRAME, ToolSpec, panda_spec
-from teleop.small_linalg import nullspace_projector
+from teleop.robot.panda_model import HAND_BODY, TOOL_FRAME, ToolSpec, panda_spec
+from teleop.robot.small_linalg import nullspace_projector
 
 NULLSPACE_PERIOD = 10
 """Steps between updates of the Jacobian and the null-space projector (100 Hz)."""

@@ -13,8 +13,8 @@ from enum import StrEnum
 
 import numpy as np
 
-from teleop.operator import CONTACT_FELT
-from teleop.operator_plan import OperatorPlan
+from teleop.operator.plan import OperatorPlan
+from teleop.operator.scripted import CONTACT_FELT
 
 CUE_PROGRESS = 0.02
 """Visible cue gain that counts as progress."""

@@ -13,10 +13,10 @@ from enum import StrEnum
 import numpy as np
 from numba import njit
 
-from teleop.felt_click import ClickJudge, Role
-from teleop.leader import Leader
-from teleop.observer import wrench_from_torques
-from teleop.operator_plan import OperatorPlan
+from teleop.operator.felt_click import ClickJudge, Role
+from teleop.operator.plan import OperatorPlan
+from teleop.robot.leader import Leader
+from teleop.robot.observer import wrench_from_torques
 
 HAND_STIFFNESS = 900.0
 """N/m, translational stiffness of the operator's grip on the leader."""

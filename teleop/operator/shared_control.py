@@ -2,7 +2,7 @@
 
 The policy (any :class:`CommandSource`) runs as in evaluation. The leader is servoed to the
 follower's commanded joints, so the operator's hand rides along and feels the reflected
-contact torque. When its :class:`~teleop.intervention.InterventionTrigger` fires (the task
+contact torque. When its :class:`~teleop.operator.intervention.InterventionTrigger` fires (the task
 stalls or goes wrong, judged from the cue, the felt force, the seen tool and its plan), the
 operator grips the leader: from then on the leader is carried along by the policy's change of
 command and the hand's spring-damper pushes on top of it (the scripted operator's own contact
@@ -16,6 +16,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from enum import StrEnum
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -27,12 +28,14 @@ from teleop.command_source import (
     SharedControlState,
 )
 from teleop.config import TeleopConfig
-from teleop.felt_click import Role
-from teleop.intervention import InterventionTrigger, Reason, TriggerStyle
-from teleop.leader import Leader
-from teleop.observer import wrench_from_torques
-from teleop.operator import UPDATE_PERIOD, Phase, ScriptedOperator
-from teleop.tasks.base import Task
+from teleop.operator.felt_click import Role
+from teleop.operator.intervention import InterventionTrigger, Reason, TriggerStyle
+from teleop.operator.scripted import UPDATE_PERIOD, Phase, ScriptedOperator
+from teleop.robot.leader import Leader
+from teleop.robot.observer import wrench_from_torques
+
+if TYPE_CHECKING:  # the tasks hand the operator its plan; it needs no more of them
+    from teleop.tasks.base import Task
 
 TRIGGER_STREAM = 0x7D1
 """Spawn key of the trigger's seeded stream, apart from the operator's own."""

@@ -7,11 +7,11 @@ import dataclasses
 import numpy as np
 
 from teleop.config import HOME_Q, TeleopConfig
-from teleop.intervention import InterventionTrigger, TriggerStyle
-from teleop.leader import Leader
-from teleop.operator import ScriptedOperator
+from teleop.operator.intervention import InterventionTrigger, TriggerStyle
+from teleop.operator.scripted import ScriptedOperator
+from teleop.operator.shared_control import SharedControl, shared_control
+from teleop.robot.leader import Leader
 from teleop.session import Episode, episode_rngs
-from teleop.shared_control import SharedControl, shared_control
 from tests.teleop.helpers import QUICK_STYLE, SwaySource
 
 TASK = "pump_bottle"

@@ -5,8 +5,8 @@ import pinocchio as pin
 import pytest
 
 from core.errors import VtbError
-from teleop.panda_model import PandaDynamics
-from teleop.rigid_body import TreeModel, dynamics_terms
+from teleop.robot.panda_model import PandaDynamics
+from teleop.robot.rigid_body import TreeModel, dynamics_terms
 from teleop.tasks.registry import TASKS
 
 

@@ -6,7 +6,7 @@ import mujoco
 import numpy as np
 from numba import njit
 
-from teleop.tasks.base import RobotGeoms
+from teleop.robot.geoms import RobotGeoms
 
 
 def contact_wrench(

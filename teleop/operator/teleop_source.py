@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from teleop.command_source import CommandSource, FollowerReadout, JointCommand, LeaderState
-from teleop.leader import Leader
-from teleop.operator import ScriptedOperator
+from teleop.operator.scripted import ScriptedOperator
+from teleop.robot.leader import Leader
 
 
 class TeleopSource(CommandSource):

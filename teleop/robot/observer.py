@@ -14,7 +14,7 @@ import numpy as np
 from numba import njit
 
 from teleop.config import ObserverConfig
-from teleop.small_linalg import damped_wrench_map
+from teleop.robot.small_linalg import damped_wrench_map
 
 
 @njit(cache=True)
@@ -98,7 +98,8 @@ def wrench_map(jacobian: np.ndarray, reg: float) -> np.ndarray:
 
     W = (J J^T + reg I)^-1 J for the tool-point Jacobian ``jacobian`` (6, 7), base frame; the
     wrench is [fx fy fz tx ty tz] in N and Nm at the tool point, base axes. A Cholesky solve
-    (:func:`~teleop.small_linalg.damped_wrench_map`): the matrix is symmetric positive definite.
+    (:func:`~teleop.robot.small_linalg.damped_wrench_map`): the matrix is symmetric positive
+    definite.
     """
     return damped_wrench_map(np.asarray(jacobian, dtype=float), reg)
 

@@ -11,11 +11,11 @@ from numba import njit
 
 from core.errors import SimulationError
 from teleop.config import ARM_DOF, TeleopConfig
-from teleop.impedance import JointImpedance, clamp, rate_limited_torque
-from teleop.observer import MomentumObserver, momentum_update, wrench_map
-from teleop.panda_model import ARM_JOINTS, FINGER_JOINTS, TOOL_FRAME, PandaDynamics, ToolSpec
-from teleop.rigid_body import TreeModel, dynamics_terms
-from teleop.safety import SafetyReflex
+from teleop.robot.impedance import JointImpedance, clamp, rate_limited_torque
+from teleop.robot.observer import MomentumObserver, momentum_update, wrench_map
+from teleop.robot.panda_model import ARM_JOINTS, FINGER_JOINTS, TOOL_FRAME, PandaDynamics, ToolSpec
+from teleop.robot.rigid_body import TreeModel, dynamics_terms
+from teleop.robot.safety import SafetyReflex
 
 _NOISE_BLOCK = 1000
 WRENCH_MAP_PERIOD = 10
@@ -52,7 +52,7 @@ def _control_step(
     """One control step. With ``row`` >= 0 it first measures: ``measured`` (2, 9) = the true
     (qpos, qvel) + ``noise[row]`` (blocks, 2, 9); with -1 ``measured`` holds this step's
     reading already. Then the model's M qd, C^T qd, C qd + g and g at the measured joints
-    (:func:`~teleop.rigid_body.dynamics_terms`), impedance and finger torques into ``ctrl``,
+    (:func:`~teleop.robot.rigid_body.dynamics_terms`), impedance and finger torques into ``ctrl``,
     observer update, tau_ext and the wrench estimate. Writes ``out`` (22,) = [tau (9,), tau_ext
     (7,), wrench (6,)] in place (a returned array costs a microsecond to box) and returns
     whether a reflex bound was crossed."""

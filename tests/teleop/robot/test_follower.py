@@ -4,12 +4,17 @@ import numpy as np
 import pytest
 
 from teleop.config import HOME_Q, ImpedanceConfig
-from teleop.ground_truth import contact_wrench
-from teleop.impedance import JointImpedance
+from teleop.robot.geoms import RobotGeoms
+from teleop.robot.ground_truth import contact_wrench
+from teleop.robot.impedance import JointImpedance
 from teleop.session import Episode
-from teleop.tasks.base import RobotGeoms
-
-from .helpers import apply_at_tool, follower_in_empty_scene, ik_step, predicted_offset, run
+from tests.teleop.helpers import (
+    apply_at_tool,
+    follower_in_empty_scene,
+    ik_step,
+    predicted_offset,
+    run,
+)
 
 
 def test_impedance_at_rest_holds_the_pose() -> None:
