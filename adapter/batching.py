@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
-from dataset.residual_store import ResidualDataset
+from dataset.residuals.store import ResidualDataset
 
 
 @dataclass(frozen=True)

@@ -26,10 +26,11 @@ import torch
 from adapter.force_update import ForceUpdate
 from adapter.model import ResidualAdapter
 from core.errors import ConfigError
-from dataset.action_space import ChunkKinematics, Space
 from dataset.backbone import Backbone
 from dataset.features import ENV_STATE, PERCEPTION_NOISE, STATE, image_key, joint_state
 from dataset.force_state import reads_force, state_with_force
+from dataset.residuals.choices import Space
+from dataset.residuals.spaces import ChunkKinematics
 from teleop.command_source import CommandSource, FollowerReadout, JointCommand
 from teleop.robot.panda_model import ToolSpec
 

@@ -29,8 +29,8 @@ from core.run.interrupt_guard import InterruptGuard
 from core.run.resume import check_same_residuals, resume_point
 from core.run.run_folder import CONFIG, latest_checkpoint, load_run_config
 from core.run.run_status import write_status
-from dataset.residual_store import ResidualDataset
-from dataset.residual_union import open_residual_sets
+from dataset.residuals.store import ResidualDataset
+from dataset.residuals.union import open_residual_sets
 
 
 def split_episodes(count: int, fraction: float, seed: int) -> tuple[list[int], list[int]]:
@@ -111,7 +111,7 @@ def train_adapter(
     """Train into ``run``; returns the last metrics. ``resume`` continues from its latest.
 
     ``residuals`` may name several residual sets (demonstrations and corrections): they are
-    checked for compatibility and trained on as one (``dataset.residual_union``). ``init``
+    checked for compatibility and trained on as one (``dataset.residuals.union``). ``init``
     (a finished run) starts from its latest weights and its architecture; its normalisation
     and residual bound come with the weights (they are buffers of the model), so the union's
     statistics do not re-scale what it learned.

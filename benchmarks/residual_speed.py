@@ -20,8 +20,8 @@ os.environ.setdefault("LP_NUM_THREADS", "0")
 from dataset.backbones.hold import HoldBackbone  # noqa: E402
 from dataset.export import export  # noqa: E402
 from dataset.features import STATE  # noqa: E402
-from dataset.residual_config import ResidualConfig  # noqa: E402
-from dataset.residuals import build_residuals  # noqa: E402
+from dataset.residuals.build import build_residuals  # noqa: E402
+from dataset.residuals.config import ResidualConfig  # noqa: E402
 from recorder.record import record_episode  # noqa: E402
 from teleop.config import CameraConfig, TeleopConfig  # noqa: E402
 from teleop.session import Episode  # noqa: E402

@@ -8,7 +8,7 @@ import sys
 from core.errors import require_output
 from dataset.backbones.registry import BACKBONE_KINDS, backbone_factory
 from dataset.lerobot_root import require_dataset
-from dataset.residual_choices import Space, Target
+from dataset.residuals.choices import Space, Target
 from dataset.video_codecs import CODECS
 
 # lerobot, torch and the robot model load inside the commands, after their input is checked:
@@ -40,7 +40,7 @@ def _cmd_export(args: argparse.Namespace) -> int:
 
 
 def _cmd_residuals(args: argparse.Namespace) -> int:
-    from dataset.residual_config import ResidualConfig  # numpy
+    from dataset.residuals.config import ResidualConfig  # numpy
 
     config = ResidualConfig(
         target=Target(args.target),
@@ -54,7 +54,7 @@ def _cmd_residuals(args: argparse.Namespace) -> int:
     require_output("--out", args.out)  # before the backbone loads
     factory, argument = backbone_factory(args.backbone)  # an unknown kind, before the dataset
     require_dataset(args.root)
-    from dataset.residuals import build_residuals
+    from dataset.residuals.build import build_residuals
     from dataset.torch_threads import use_torch_threads
 
     use_torch_threads()

@@ -23,12 +23,12 @@ from pathlib import Path
 import numpy as np
 
 from core.errors import VtbError
-from dataset.action_space import ChunkKinematics
 from dataset.backbone import Backbone
 from dataset.backbones.registry import make_backbone
 from dataset.contact import ContactDetector
 from dataset.features import ENV_STATE, STATE, joint_state
-from dataset.residual_store import MANIFEST, ResidualEpisode, read_json
+from dataset.residuals.spaces import ChunkKinematics
+from dataset.residuals.store import MANIFEST, ResidualEpisode, read_json
 from recorder.reader import read_episode
 from teleop.tasks.registry import TASKS
 

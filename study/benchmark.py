@@ -21,11 +21,11 @@ from core.executors.base import Executor
 from core.partial import PARTIAL_SUFFIX
 from core.run.atomic_file import write_json_atomic, write_text_atomic
 from core.run.run_folder import checkpoint_step
-from dataset.action_space import Target
 from dataset.backbones.registry import make_backbone
 from dataset.export import export
-from dataset.residual_config import ResidualConfig
-from dataset.residuals import build_residuals
+from dataset.residuals.build import build_residuals
+from dataset.residuals.choices import Target
+from dataset.residuals.config import ResidualConfig
 from recorder.record import record_many, targets
 from study.dagger import DaggerConfig, run_dagger
 from study.evaluate import EvalResult, TrialOutcome, evaluate

@@ -26,11 +26,11 @@ from core.errors import ConfigError, InputFileError, require_positive, require_s
 from core.run.atomic_file import write_json_atomic
 from core.run.run_folder import load_run_config
 from core.run.run_status import refuse_unfinished, run_status
-from dataset.action_space import Space, Target
 from dataset.backbone import Backbone
 from dataset.export import export
-from dataset.residual_config import ResidualConfig
-from dataset.residuals import build_residuals
+from dataset.residuals.build import build_residuals
+from dataset.residuals.choices import Space, Target
+from dataset.residuals.config import ResidualConfig
 from recorder.reader import episode_files
 from study.dagger_config import DaggerConfig
 from study.record_policy import PolicyRecording, operator_effort, record_policy

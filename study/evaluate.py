@@ -31,10 +31,10 @@ from core.executors.factory import runs_here
 from core.executors.process_pool import ProcessExecutor
 from core.run.run_folder import load_run_config
 from core.run.run_status import refuse_unfinished
-from dataset.action_space import Space
 from dataset.backbone import Backbone
 from dataset.backbones.registry import make_backbone
 from dataset.force_state import reads_force
+from dataset.residuals.choices import Space
 from dataset.torch_threads import rollout_threads, use_rollout_threads
 from recorder.reader import read_episode
 from recorder.record import episode_id, record_episode

@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from core.errors import ConfigError, InputFileError
-from dataset.residual_store import MANIFEST, read_json
+from dataset.residuals.store import MANIFEST, read_json
 from dataset.sources import read_sources
 from recorder.reader import read_episode
 

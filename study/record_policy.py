@@ -20,8 +20,8 @@ from adapter.policy import SlowFastPolicy
 from core.errors import InputFileError, require_positive, require_seed
 from core.run.run_folder import load_run_config
 from core.run.run_status import refuse_unfinished
-from dataset.action_space import Space
 from dataset.backbone import Backbone
+from dataset.residuals.choices import Space
 from dataset.torch_threads import rollout_threads
 from recorder.reader import read_episode
 from recorder.record import RecordedSummary, record_episode, targets

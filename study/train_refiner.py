@@ -28,7 +28,7 @@ from core.run.interrupt_guard import InterruptGuard
 from core.run.resume import check_same_residuals, resume_point
 from core.run.run_folder import CONFIG, latest_checkpoint, load_run_config
 from core.run.run_status import write_status
-from dataset.residual_store import ResidualDataset, check_residual_set
+from dataset.residuals.store import ResidualDataset, check_residual_set
 from study.refiner import ChunkRefiner, RefinerConfig
 
 

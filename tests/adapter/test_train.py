@@ -13,9 +13,9 @@ from adapter.train import TrainConfig, split_episodes, train_adapter
 from core.errors import OutputExistsError
 from core.run.run_folder import latest_checkpoint
 from dataset.backbones.hold import HoldBackbone
-from dataset.residual_config import ResidualConfig
-from dataset.residual_store import ResidualEpisode
-from dataset.residuals import build_residuals
+from dataset.residuals.build import build_residuals
+from dataset.residuals.config import ResidualConfig
+from dataset.residuals.store import ResidualEpisode
 from vtb.cli import main
 
 SMALL = AdapterConfig(d_model=32, heads=2, layers=1, feedforward=64, step_dim=16, hidden=64)

@@ -12,9 +12,9 @@ from adapter.checkpoint import load_adapter
 from adapter.config import AdapterConfig
 from adapter.train import TrainConfig, train_adapter
 from core.errors import ConfigError
-from dataset.residual_store import ResidualDataset, ResidualEpisode
-from dataset.residual_union import open_residual_sets
-from dataset.residuals import residual_stats
+from dataset.residuals.build import residual_stats
+from dataset.residuals.store import ResidualDataset, ResidualEpisode
+from dataset.residuals.union import open_residual_sets
 from tests.bad_input.residual_fixture import synthetic_residuals
 
 SMALL = AdapterConfig(d_model=32, heads=2, layers=1, feedforward=64, step_dim=16, hidden=64)

@@ -12,8 +12,8 @@ from pathlib import Path
 
 import numpy as np
 
-from dataset.action_space import JOINT_NAMES
-from dataset.residual_store import ResidualEpisode
+from dataset.residuals.spaces import JOINT_NAMES
+from dataset.residuals.store import ResidualEpisode
 
 HORIZON = 50
 WINDOW = 50

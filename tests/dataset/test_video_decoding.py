@@ -11,7 +11,7 @@ ROOT = Path(__file__).parents[2]
 QUIET_SCRIPT = """
 import sys
 from dataset.lerobot_root import open_dataset
-import dataset.cli, dataset.export, dataset.residuals
+import dataset.cli, dataset.export, dataset.residuals.build
 ds = open_dataset(sys.argv[1])
 print(tuple(ds[3]["observation.images.left"].shape))
 """

@@ -1,8 +1,8 @@
 """scripts/residual_profile.py: the z component of residual targets, by contact torque."""
 
 from dataset.backbones.hold import HoldBackbone
-from dataset.residual_config import ResidualConfig
-from dataset.residuals import build_residuals
+from dataset.residuals.build import build_residuals
+from dataset.residuals.config import ResidualConfig
 
 from .helpers import load_script
 

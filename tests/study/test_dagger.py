@@ -13,7 +13,7 @@ from core.errors import ConfigError
 from core.run.run_folder import load_run_config
 from core.run.run_status import run_status
 from dataset.backbones.hold import HoldBackbone
-from dataset.residual_store import check_residual_set
+from dataset.residuals.store import check_residual_set
 from recorder.reader import read_episode
 from study.dagger import DaggerConfig, run_dagger
 from teleop.config import CameraConfig

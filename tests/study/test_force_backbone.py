@@ -11,9 +11,9 @@ from dataset.backbones.hold import HoldBackbone
 from dataset.backbones.registry import make_backbone
 from dataset.features import ENV_STATE, STATE, joint_state
 from dataset.force_state import FORCE_STATE_NAMES, PLAIN_STATE_NAMES
-from dataset.residual_config import ResidualConfig
-from dataset.residual_store import ResidualDataset
-from dataset.residuals import build_residuals
+from dataset.residuals.build import build_residuals
+from dataset.residuals.config import ResidualConfig
+from dataset.residuals.store import ResidualDataset
 from recorder.reader import read_episode
 from study.evaluate import evaluate
 from study.train_backbone import BackboneTrainConfig, train_backbone

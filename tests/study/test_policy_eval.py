@@ -11,8 +11,8 @@ from adapter.train import TrainConfig, train_adapter
 from core.errors import ConfigError, InputFileError, OutputExistsError
 from dataset.backbones.hold import HoldBackbone
 from dataset.backbones.registry import make_backbone
-from dataset.residual_config import ResidualConfig
-from dataset.residuals import build_residuals
+from dataset.residuals.build import build_residuals
+from dataset.residuals.config import ResidualConfig
 from recorder.reader import read_episode
 from study.evaluate import evaluate, write_results
 from study.report import render_report, write_report
@@ -177,7 +177,7 @@ def test_refiner_trains_refines_and_runs_in_eval(adapter_run, tmp_path) -> None:
 
 
 def test_cartesian_adapter_drives_the_follower_through_ik(exported, tmp_path) -> None:
-    from dataset.action_space import Space
+    from dataset.residuals.choices import Space
 
     res = tmp_path / "cart"
     build_residuals(

@@ -13,9 +13,9 @@ from adapter.config import AdapterConfig
 from adapter.train import TrainConfig, train_adapter
 from core.errors import ConfigError, InputFileError
 from dataset.backbones.hold import HoldBackbone
-from dataset.residual_config import ResidualConfig
-from dataset.residual_store import ResidualEpisode
-from dataset.residuals import build_residuals
+from dataset.residuals.build import build_residuals
+from dataset.residuals.config import ResidualConfig
+from dataset.residuals.store import ResidualEpisode
 from recorder.reader import read_episode
 from study.evaluate import evaluate
 from study.hidden_params import HIDDEN_FILE, HiddenTable, build_hidden_table, hidden_table

@@ -1,5 +1,5 @@
 """The two choices that define a residual target: its action space and the action it corrects
-toward. Apart from the robot model (``dataset.action_space``), so that the command line lists
+toward. Apart from the robot model (``dataset.residuals.spaces``), so that the command line lists
 them without loading it."""
 
 from __future__ import annotations

@@ -8,8 +8,8 @@ import pytest
 from core.errors import ConfigError
 from dataset.backbones.hold import HoldBackbone
 from dataset.features import ACTION, STATE, episode_frames
-from dataset.residual_config import ResidualConfig
-from dataset.residuals import build_episode, passive_keep
+from dataset.residuals.build import build_episode, passive_keep
+from dataset.residuals.config import ResidualConfig
 from recorder.reader import read_episode
 from recorder.record import record_episode
 from teleop.config import TeleopConfig

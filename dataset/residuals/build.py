@@ -13,14 +13,6 @@ import numpy as np
 from tqdm import tqdm
 
 from core.errors import ConfigError, require_output
-from dataset.action_space import (
-    CARTESIAN_NAMES,
-    JOINT_NAMES,
-    ChunkKinematics,
-    Space,
-    Target,
-    pose_to_vector,
-)
 from dataset.backbone import Backbone
 from dataset.features import (
     ACTION,
@@ -33,8 +25,10 @@ from dataset.features import (
 )
 from dataset.force_state import PLAIN_STATE_NAMES, reads_force, state_layout, state_with_force
 from dataset.lerobot_root import open_dataset
-from dataset.residual_config import ResidualConfig
-from dataset.residual_store import MANIFEST, STATS, ResidualEpisode
+from dataset.residuals.choices import Space, Target
+from dataset.residuals.config import ResidualConfig
+from dataset.residuals.spaces import CARTESIAN_NAMES, JOINT_NAMES, ChunkKinematics, pose_to_vector
+from dataset.residuals.store import MANIFEST, STATS, ResidualEpisode
 from dataset.sources import read_sources
 from teleop.tasks.registry import TASKS
 

@@ -6,7 +6,7 @@ from dataclasses import dataclass, field
 
 from core.errors import ConfigError
 from dataset.contact import ContactDetector
-from dataset.residual_choices import Space, Target
+from dataset.residuals.choices import Space, Target
 
 
 @dataclass(frozen=True)

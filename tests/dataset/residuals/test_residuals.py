@@ -6,13 +6,13 @@ import numpy as np
 import pytest
 
 from core.errors import OutputExistsError
-from dataset.action_space import Space, Target
 from dataset.backbone import Backbone
 from dataset.contact import ContactDetector
 from dataset.features import ACTION, STATE, WRENCH
-from dataset.residual_config import ResidualConfig
-from dataset.residual_store import ResidualDataset, ResidualEpisode
-from dataset.residuals import build_residuals
+from dataset.residuals.build import build_residuals
+from dataset.residuals.choices import Space, Target
+from dataset.residuals.config import ResidualConfig
+from dataset.residuals.store import ResidualDataset, ResidualEpisode
 from vtb.cli import main
 
 

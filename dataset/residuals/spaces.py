@@ -5,8 +5,6 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from dataset.residual_choices import Space as Space  # re-exported: defined apart, cheap
-from dataset.residual_choices import Target as Target
 from teleop.config import HOME_Q
 from teleop.robot.panda_model import PandaDynamics, ToolSpec
 

@@ -12,8 +12,8 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from core.errors import ConfigError
-from dataset.residual_store import MANIFEST, ResidualEpisode, ResidualSets, check_residual_set
-from dataset.residuals import residual_stats
+from dataset.residuals.build import residual_stats
+from dataset.residuals.store import MANIFEST, ResidualEpisode, ResidualSets, check_residual_set
 
 SAME = ("backbone", "target", "space", "action_names", "force_names")
 """Manifest entries every set must share."""

@@ -148,7 +148,7 @@ def check_residual_set(root: str | Path) -> tuple[dict, dict]:
 
 @dataclass(frozen=True)
 class ResidualSets:
-    """Several residual sets read as one (``dataset.residual_union.open_residual_sets``)."""
+    """Several residual sets read as one (``dataset.residuals.union.open_residual_sets``)."""
 
     roots: tuple[Path, ...]
     manifest: dict
