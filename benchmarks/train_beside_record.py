@@ -28,7 +28,7 @@ import torch
 from dataset.export import export
 from dataset.torch_threads import use_torch_threads
 from recorder.record import record_episode
-from study.train_backbone import BackboneTrainConfig, train_backbone
+from study.training.train_backbone import BackboneTrainConfig, train_backbone
 from teleop.config import CameraConfig, TeleopConfig
 from teleop.session import Episode
 

@@ -27,9 +27,9 @@ from dataset.residuals.build import build_residuals
 from dataset.residuals.choices import Target
 from dataset.residuals.config import ResidualConfig
 from recorder.record import record_many, targets
-from study.dagger import DaggerConfig, run_dagger
-from study.evaluate import EvalResult, TrialOutcome, evaluate
-from study.report import render_report
+from study.analysis.report import render_report
+from study.corrections.dagger import DaggerConfig, run_dagger
+from study.evaluation.evaluate import EvalResult, TrialOutcome, evaluate
 from study.study_config import (
     CORRECTIONS,
     DEMO_SEED,
@@ -39,9 +39,9 @@ from study.study_config import (
     correction_method,
 )
 from study.study_config import DEFAULT_METHODS as DEFAULT_METHODS  # re-exported
-from study.train_backbone import BackboneTrainConfig, read_summary, train_backbone
-from study.train_privileged import train_privileged_adapter
-from study.train_refiner import RefinerTrainConfig, train_refiner
+from study.training.train_backbone import BackboneTrainConfig, read_summary, train_backbone
+from study.training.train_privileged import train_privileged_adapter
+from study.training.train_refiner import RefinerTrainConfig, train_refiner
 from teleop.config import TeleopConfig
 
 

@@ -1,6 +1,6 @@
 """Command-line subcommands of the study: ``vtb eval``, ``benchmark``, ``report`` and
-``diagnose``; the trainings are in :mod:`study.train_cli`, the correction loop in
-:mod:`study.corrections_cli`."""
+``diagnose``; the trainings are in :mod:`study.training.cli`, the correction loop in
+:mod:`study.corrections.cli`."""
 
 from __future__ import annotations
 
@@ -19,9 +19,10 @@ from core.errors import (
 from core.executors.factory import add_executor_arguments, executor_of
 from core.partial import partial_path
 from dataset.backbones.registry import make_backbone
-from study import corrections_cli, train_cli
-from study.eval_result import write_partial_results, write_results
+from study.corrections import cli as corrections_cli
+from study.evaluation.eval_result import write_partial_results, write_results
 from study.study_config import CHUNK_FORCE_METHOD, METHODS, TRIAL_LIMIT, StudyConfig
+from study.training import cli as train_cli
 from teleop.tasks.registry import TASKS
 
 # torch, the simulation and the study's stages load inside the commands, after their input is
@@ -49,7 +50,7 @@ def _cmd_eval(args: argparse.Namespace) -> int:
         raise OutputExistsError(partial)
     out = require_output("--out", args.out, may_exist=True, folder=True)
     from dataset.torch_threads import use_torch_threads
-    from study.evaluate import evaluate
+    from study.evaluation.evaluate import evaluate
 
     use_torch_threads(args.workers)
     backbone = make_backbone(args.backbone)
@@ -108,7 +109,7 @@ def _cmd_eval(args: argparse.Namespace) -> int:
 
 def _cmd_report(args: argparse.Namespace) -> int:
     require_output("--out", args.out)
-    from study.report import write_report
+    from study.analysis.report import write_report
 
     against = None if args.against is None else tuple(args.against)
     print(f"wrote {write_report(args.files, args.out, against)}")
@@ -116,7 +117,7 @@ def _cmd_report(args: argparse.Namespace) -> int:
 
 
 def _cmd_diagnose(args: argparse.Namespace) -> int:
-    from study.diagnose import run_diagnose
+    from study.analysis.diagnose import run_diagnose
 
     print(run_diagnose(args.trials, args.out), end="")
     if args.out:

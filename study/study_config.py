@@ -6,7 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from core.errors import ConfigError, require_positive
-from study.dagger_config import DaggerConfig
+from study.corrections.dagger_config import DaggerConfig
 
 TRIAL_LIMIT = 90.0
 """s, the paper's time limit per trial."""
@@ -25,7 +25,7 @@ METHODS = (
 )
 """Evaluated per task in this order; privileged-residual, expert-at-contact and force-backbone
 are the bounds and the tactile baseline. ``vt-bridge+corrections`` (the correction loop,
-``study.dagger``, from the vt-bridge adapter) is optional: not run unless asked for."""
+``study.corrections.dagger``, from the vt-bridge adapter) is optional: not run unless asked for."""
 CORRECTIONS = "vt-bridge+corrections"
 CHUNK_FORCE_METHOD = "vt-bridge-chunk-force"
 """The vt-bridge adapter with its force window held at each chunk's start (``vtb eval

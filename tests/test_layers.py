@@ -171,9 +171,29 @@ def test_no_import_cycle_between_sub_packages() -> None:
     assert _cycles(_runtime_graph(_sub_package)) == []
 
 
+STUDY_PARTS = ("methods", "training", "evaluation", "corrections", "analysis")
+"""The study's sub-packages."""
+
+
 def test_the_layer_packages_import() -> None:
-    for name in ("core.errors", "core.executors.factory", "teleop.robot", "teleop.operator"):
+    names = ("core.errors", "core.executors.factory", "teleop.robot", "teleop.operator")
+    for name in (*names, *(f"study.{part}" for part in STUDY_PARTS)):
         importlib.import_module(name)
+
+
+def test_the_study_splits_into_its_sub_packages() -> None:
+    found = {m.split(".")[1] for m in modules() if m.startswith("study.") and m.count(".") > 1}
+    assert found == set(STUDY_PARTS)
+
+
+def test_no_import_cycle_between_the_studys_sub_packages() -> None:
+    """Within the study alone, its top-level modules (cli, benchmark, settings) each a node."""
+    graph = {
+        a: {b for b in targets if b.startswith("study")}
+        for a, targets in _runtime_graph(_sub_package).items()
+        if a.startswith("study")
+    }
+    assert _cycles(graph) == []
 
 
 def test_core_sets_the_headless_environment_first() -> None:

@@ -17,11 +17,11 @@ from dataset.residuals.build import build_residuals
 from dataset.residuals.config import ResidualConfig
 from dataset.residuals.store import ResidualEpisode
 from recorder.reader import read_episode
-from study.evaluate import evaluate
-from study.hidden_params import HIDDEN_FILE, HiddenTable, build_hidden_table, hidden_table
-from study.privileged_adapter import PrivilegedResidualAdapter, load_privileged_adapter
-from study.privileged_policy import PrivilegedPolicy
-from study.train_privileged import train_privileged_adapter
+from study.evaluation.evaluate import evaluate
+from study.methods.privileged_policy import PrivilegedPolicy
+from study.training.hidden_params import HIDDEN_FILE, HiddenTable, build_hidden_table, hidden_table
+from study.training.privileged_adapter import PrivilegedResidualAdapter, load_privileged_adapter
+from study.training.train_privileged import train_privileged_adapter
 from teleop.tasks.registry import TASKS
 from tests.adapter.test_train import SMALL
 from vtb.cli import main

@@ -22,9 +22,9 @@ import numpy as np
 from core.errors import ConfigError, InputFileError, OutputExistsError, UnknownNameError
 from core.run.atomic_file import write_text_atomic
 from recorder.reader import episode_files, read_episode
-from study.diagnose_rules import TaskRule, rule_for
-from study.report import TASK_ORDER
-from study.trial_features import CONTACT_N, JITTER_WINDOW, TrialFeatures, trial_features
+from study.analysis.diagnose_rules import TaskRule, rule_for
+from study.analysis.report import TASK_ORDER
+from study.analysis.trial_features import CONTACT_N, JITTER_WINDOW, TrialFeatures, trial_features
 
 
 class Cause(StrEnum):

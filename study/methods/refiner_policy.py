@@ -8,7 +8,7 @@ import torch
 
 from adapter.policy import SlowFastPolicy
 from dataset.backbone import Backbone
-from study.refiner import ChunkRefiner
+from study.training.refiner import ChunkRefiner
 
 
 class RefinerPolicy(SlowFastPolicy):

@@ -6,8 +6,8 @@ import math
 import pytest
 
 from core.errors import InputFileError
-from study.report import load_results, render_report
-from study.stats import Z95, mcnemar_exact, wilson_interval
+from study.analysis.report import load_results, render_report
+from study.analysis.stats import Z95, mcnemar_exact, wilson_interval
 from vtb.cli import main
 
 

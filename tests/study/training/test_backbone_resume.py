@@ -8,7 +8,7 @@ import signal
 import pytest
 
 from core.errors import Interrupted
-from study.train_backbone import BackboneTrainConfig, read_summary, train_backbone
+from study.training.train_backbone import BackboneTrainConfig, read_summary, train_backbone
 from vtb.cli import main
 
 TINY = dict(dim_model=32, heads=2, feedforward=64)

@@ -15,7 +15,7 @@ from core.run.run_status import run_status
 from dataset.backbones.hold import HoldBackbone
 from dataset.residuals.store import check_residual_set
 from recorder.reader import read_episode
-from study.dagger import DaggerConfig, run_dagger
+from study.corrections.dagger import DaggerConfig, run_dagger
 from teleop.config import CameraConfig
 from teleop.robot.panda_model import ARM_JOINTS
 from tests.bad_input.residual_fixture import synthetic_residuals

@@ -11,8 +11,8 @@ from dataset.backbones.hold import HoldBackbone
 from dataset.contact import ContactDetector
 from dataset.features import STATE
 from recorder.reader import read_episode
-from study.evaluate import evaluate
-from study.expert_at_contact import ExpertAtContact
+from study.evaluation.evaluate import evaluate
+from study.methods.expert_at_contact import ExpertAtContact
 from teleop.command_source import CommandSource
 from teleop.config import TeleopConfig
 from teleop.session import Episode, episode_rngs

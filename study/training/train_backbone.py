@@ -38,7 +38,7 @@ from dataset.force_state import (
     stats_with_force,
 )
 from dataset.lerobot_root import open_dataset
-from study.backbone_train_config import BackboneTrainConfig
+from study.training.backbone_train_config import BackboneTrainConfig
 
 TRAIN_STATE = "training_state"
 """Folder in the checkpoint: optimiser state and step, for ``--resume``."""

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING
 from adapter.train_config import TrainConfig
 from core.errors import require_output
 from dataset.backbones.registry import make_backbone
-from study.dagger_config import DaggerConfig
+from study.corrections.dagger_config import DaggerConfig
 from teleop.cli import describe, parse_size
 from teleop.config import CameraConfig
 from teleop.tasks.registry import DEFAULT_TASK, TASKS
@@ -31,7 +31,7 @@ def _cmd_record_policy(args: argparse.Namespace) -> int:
     width, height = parse_size(args.camera_size)
     out = require_output("--out", args.out, may_exist=True, folder=True)
     from dataset.torch_threads import use_torch_threads
-    from study.record_policy import PolicyRecording, operator_effort, record_policy
+    from study.corrections.record_policy import PolicyRecording, operator_effort, record_policy
 
     use_torch_threads()
     job = PolicyRecording(
@@ -70,7 +70,7 @@ def _cmd_dagger(args: argparse.Namespace) -> int:
     width, height = parse_size(args.camera_size)
     out = require_output("--out", args.out, may_exist=True, folder=True)
     from dataset.torch_threads import use_torch_threads
-    from study.dagger import run_dagger
+    from study.corrections.dagger import run_dagger
 
     use_torch_threads()
     cfg = DaggerConfig(

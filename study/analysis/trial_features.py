@@ -13,7 +13,7 @@ import numpy as np
 
 from core.errors import InputFileError
 from recorder.recorded_episode import RecordedEpisode
-from study.diagnose_rules import TaskRule
+from study.analysis.diagnose_rules import TaskRule
 
 CONTACT_N = 3.0
 """N of true contact force at the tool that counts as touching (the residual dataset's

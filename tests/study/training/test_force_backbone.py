@@ -15,8 +15,8 @@ from dataset.residuals.build import build_residuals
 from dataset.residuals.config import ResidualConfig
 from dataset.residuals.store import ResidualDataset
 from recorder.reader import read_episode
-from study.evaluate import evaluate
-from study.train_backbone import BackboneTrainConfig, train_backbone
+from study.evaluation.evaluate import evaluate
+from study.training.train_backbone import BackboneTrainConfig, train_backbone
 from teleop.tasks.registry import TASKS
 
 SMALL_ACT = dict(steps=3, dim_model=32, heads=2, feedforward=64)

@@ -10,7 +10,7 @@ import torch
 from adapter.policy import SlowFastPolicy
 from core.errors import ConfigError
 from dataset.backbone import Backbone
-from study.privileged_adapter import PrivilegedResidualAdapter
+from study.training.privileged_adapter import PrivilegedResidualAdapter
 from teleop.command_source import FollowerReadout
 
 

@@ -39,20 +39,20 @@ from dataset.torch_threads import rollout_threads, use_rollout_threads
 from recorder.reader import read_episode
 from recorder.record import episode_id, record_episode
 from recorder.writer import partial_path
-from study.eval_result import (
+from study.evaluation.eval_result import (
     EvalResult,
     TrialOutcome,
     result_of,
     write_results,  # noqa: F401  (its home before eval_result.py)
 )
-from study.expert_at_contact import ExpertAtContact
-from study.privileged_adapter import PrivilegedResidualAdapter, load_privileged_adapter
-from study.privileged_policy import PrivilegedPolicy
-from study.refiner import ChunkRefiner
-from study.refiner_policy import RefinerPolicy
+from study.methods.expert_at_contact import ExpertAtContact
+from study.methods.privileged_policy import PrivilegedPolicy
+from study.methods.refiner_policy import RefinerPolicy
 from study.study_config import CHUNK_FORCE_METHOD, TRIAL_LIMIT
-from study.train_backbone import refuse_unfinished_backbone
-from study.train_refiner import load_refiner
+from study.training.privileged_adapter import PrivilegedResidualAdapter, load_privileged_adapter
+from study.training.refiner import ChunkRefiner
+from study.training.train_backbone import refuse_unfinished_backbone
+from study.training.train_refiner import load_refiner
 from teleop.command_source import CommandSource
 from teleop.config import TeleopConfig
 from teleop.session import Episode, episode_rngs

@@ -2,9 +2,9 @@
 
 The same encoders (chunk, force window), step embedding and bounded decoder as VT-Bridge
 (``adapter.model.ResidualAdapter``); the decoder also reads an embedding of the episode's
-hidden parameters (``study.hidden_params``), normalised by their mean and standard deviation
-over the residual set. It bounds what any encoding of force could reveal about the contact:
-no deployable policy sees these parameters, so it is never a method to deploy.
+hidden parameters (``study.training.hidden_params``), normalised by their mean and standard
+deviation over the residual set. It bounds what any encoding of force could reveal about the
+contact: no deployable policy sees these parameters, so it is never a method to deploy.
 """
 
 from __future__ import annotations

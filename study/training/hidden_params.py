@@ -7,7 +7,8 @@ per residual episode, in one fixed order of names:
 
     {"privileged": true, "task": ..., "names": [...], "episodes": {"0": [...], ...}}
 
-No policy reads this file except the privileged-residual bound (``study.privileged_adapter``).
+No policy reads this file except the privileged-residual bound
+(``study.training.privileged_adapter``).
 """
 
 from __future__ import annotations

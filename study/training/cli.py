@@ -9,7 +9,7 @@ import json
 from adapter.cli import check_run_output
 from adapter.train_config import TrainConfig
 from core.errors import require_output
-from study.backbone_train_config import BackboneTrainConfig
+from study.training.backbone_train_config import BackboneTrainConfig
 
 # torch, lerobot and the trainings load inside the commands, after the output is checked:
 # building the parser, and so ``vtb --help``, imports none of them.
@@ -18,7 +18,7 @@ from study.backbone_train_config import BackboneTrainConfig
 def _cmd_train_backbone(args: argparse.Namespace) -> int:
     require_output("--out", args.out, may_exist=args.resume)
     from dataset.torch_threads import use_torch_threads
-    from study.train_backbone import train_backbone
+    from study.training.train_backbone import train_backbone
 
     use_torch_threads()
     summary = train_backbone(
@@ -38,7 +38,7 @@ def _cmd_train_backbone(args: argparse.Namespace) -> int:
 def _cmd_train_privileged(args: argparse.Namespace) -> int:
     check_run_output(args.out, args.resume)
     from dataset.torch_threads import use_torch_threads
-    from study.train_privileged import LABEL, train_privileged_adapter
+    from study.training.train_privileged import LABEL, train_privileged_adapter
 
     use_torch_threads()
     metrics = train_privileged_adapter(
@@ -56,7 +56,7 @@ def _cmd_train_privileged(args: argparse.Namespace) -> int:
 def _cmd_train_refiner(args: argparse.Namespace) -> int:
     check_run_output(args.out, args.resume)
     from dataset.torch_threads import use_torch_threads
-    from study.train_refiner import RefinerTrainConfig, train_refiner
+    from study.training.train_refiner import RefinerTrainConfig, train_refiner
 
     use_torch_threads()
     metrics = train_refiner(

@@ -32,8 +32,8 @@ from dataset.residuals.build import build_residuals
 from dataset.residuals.choices import Space, Target
 from dataset.residuals.config import ResidualConfig
 from recorder.reader import episode_files
-from study.dagger_config import DaggerConfig
-from study.record_policy import PolicyRecording, operator_effort, record_policy
+from study.corrections.dagger_config import DaggerConfig
+from study.corrections.record_policy import PolicyRecording, operator_effort, record_policy
 from teleop.tasks.registry import TASKS
 
 STATE_FILE = "dagger.json"

@@ -12,8 +12,12 @@ from adapter.config import AdapterConfig
 from adapter.train import TrainConfig, train_adapter
 from core.errors import ConfigError, InputFileError
 from core.run.run_folder import CONFIG
-from study.hidden_params import HIDDEN_FILE, HiddenTable, hidden_table
-from study.privileged_adapter import HIDDEN_EMBED, PRIVILEGED_KEY, PrivilegedResidualAdapter
+from study.training.hidden_params import HIDDEN_FILE, HiddenTable, hidden_table
+from study.training.privileged_adapter import (
+    HIDDEN_EMBED,
+    PRIVILEGED_KEY,
+    PrivilegedResidualAdapter,
+)
 
 METHOD = "privileged-residual"
 LABEL = "PRIVILEGED bound: reads the episode's hidden simulation parameters; never deployable"

@@ -29,7 +29,7 @@ from core.run.resume import check_same_residuals, resume_point
 from core.run.run_folder import CONFIG, latest_checkpoint, load_run_config
 from core.run.run_status import write_status
 from dataset.residuals.store import ResidualDataset, check_residual_set
-from study.refiner import ChunkRefiner, RefinerConfig
+from study.training.refiner import ChunkRefiner, RefinerConfig
 
 
 @dataclass(frozen=True)

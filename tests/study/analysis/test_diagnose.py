@@ -9,9 +9,9 @@ import pytest
 from core.errors import UnknownNameError
 from recorder.reader import read_episode
 from recorder.record import record_episode
-from study.diagnose import Cause, classify
-from study.diagnose_rules import RULES, rule_for
-from study.trial_features import TrialFeatures
+from study.analysis.diagnose import Cause, classify
+from study.analysis.diagnose_rules import RULES, rule_for
+from study.analysis.trial_features import TrialFeatures
 from teleop.config import TeleopConfig
 from teleop.session import Episode
 from teleop.tasks.registry import TASKS

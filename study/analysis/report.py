@@ -10,8 +10,8 @@ from pathlib import Path
 
 from core.errors import ConfigError, InputFileError, OutputExistsError
 from core.run.atomic_file import write_text_atomic
-from study.eval_result import UNFINISHED
-from study.stats import mcnemar_exact, wilson_interval
+from study.analysis.stats import mcnemar_exact, wilson_interval
+from study.evaluation.eval_result import UNFINISHED
 from teleop.tasks.registry import TASKS
 
 TASK_ORDER = ["pump_bottle", "clean_whiteboard", "insert_plug", "flip_rocker_switch"]

@@ -14,9 +14,9 @@ from dataset.backbones.registry import make_backbone
 from dataset.residuals.build import build_residuals
 from dataset.residuals.config import ResidualConfig
 from recorder.reader import read_episode
-from study.evaluate import evaluate, write_results
-from study.report import render_report, write_report
-from study.train_backbone import BackboneTrainConfig, train_backbone
+from study.analysis.report import render_report, write_report
+from study.evaluation.evaluate import evaluate, write_results
+from study.training.train_backbone import BackboneTrainConfig, train_backbone
 from tests.adapter.test_train import SMALL
 from vtb.cli import main
 
@@ -150,8 +150,8 @@ def test_train_backbone_gives_a_lerobot_checkpoint(exported, tmp_path) -> None:
 def test_refiner_trains_refines_and_runs_in_eval(adapter_run, tmp_path) -> None:
     import torch
 
-    from study.refiner import ChunkRefiner, RefinerConfig
-    from study.train_refiner import RefinerTrainConfig, load_refiner, train_refiner
+    from study.training.refiner import ChunkRefiner, RefinerConfig
+    from study.training.train_refiner import RefinerTrainConfig, load_refiner, train_refiner
 
     res = json.loads((adapter_run / "config.json").read_text())["residuals"]
     cfg = RefinerConfig(channels=16, cond_dim=16)

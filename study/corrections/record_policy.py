@@ -25,7 +25,7 @@ from dataset.residuals.choices import Space
 from dataset.torch_threads import rollout_threads
 from recorder.reader import read_episode
 from recorder.record import RecordedSummary, record_episode, targets
-from study.train_backbone import refuse_unfinished_backbone
+from study.training.train_backbone import refuse_unfinished_backbone
 from teleop.config import CameraConfig, TeleopConfig
 from teleop.operator.shared_control import SharedControl, shared_control
 from teleop.session import Episode, episode_rngs

@@ -1,0 +1,1 @@
+"""The correction loop: policy rollouts under shared control, and DAgger rounds."""
