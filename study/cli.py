@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from adapter.force_update import ForceUpdate
 from core.errors import (
@@ -21,9 +22,15 @@ from core.partial import partial_path
 from dataset.backbones.registry import make_backbone
 from study.corrections import cli as corrections_cli
 from study.evaluation.eval_result import write_partial_results, write_results
-from study.study_config import CHUNK_FORCE_METHOD, METHODS, TRIAL_LIMIT, StudyConfig
+from study.evaluation.settings import TRIAL_LIMIT, EvalSettings, MethodRun
+from study.methods.names import MethodName
+from study.methods.registry import STUDY_METHODS
+from study.study_config import StudyConfig
 from study.training import cli as train_cli
 from teleop.tasks.registry import TASKS
+
+if TYPE_CHECKING:
+    from dataset.backbone import Backbone
 
 # torch, the simulation and the study's stages load inside the commands, after their input is
 # checked: building the parser, and so ``vtb --help``, imports none of them.
@@ -67,30 +74,22 @@ def _cmd_eval(args: argparse.Namespace) -> int:
             flush=True,
         )
 
+    settings = EvalSettings(
+        args.task,
+        args.trials,
+        args.seed,
+        out,
+        latency_ticks=args.latency,
+        max_duration=args.limit,
+        workers=args.workers,
+        resume=args.resume,
+        allow_unfinished=args.allow_unfinished,
+        discard_interrupted=args.resume,
+    )
     try:
         with executor_of(args) as executor:
-            result = evaluate(
-                args.task,
-                backbone,
-                args.adapter,
-                args.trials,
-                args.seed,
-                out,
-                method=args.method,
-                latency_ticks=args.latency,
-                on_trial=show,
-                refiner_run=args.refiner,
-                privileged_run=args.privileged_adapter,
-                expert_at_contact=args.expert_at_contact,
-                force_update=ForceUpdate(args.force_update),
-                workers=args.workers,
-                max_duration=args.limit,
-                resume=args.resume,
-                allow_unfinished=args.allow_unfinished,
-                on_progress=keep,
-                discard_interrupted=args.resume,
-                executor=executor,
-            )
+            method = _eval_method(args, backbone)
+            result = evaluate(method, settings, on_trial=show, on_progress=keep, executor=executor)
     except KeyboardInterrupt as exc:
         kept = "no trial finished"
         if done[0]:
@@ -105,6 +104,26 @@ def _cmd_eval(args: argparse.Namespace) -> int:
         f"-> {json_path}"
     )
     return 0
+
+
+def _eval_method(args: argparse.Namespace, backbone: Backbone) -> MethodRun:
+    """The method ``vtb eval``'s flags name (at most one of them is given: checked before)."""
+    from dataset.force_state import reads_force
+
+    if args.adapter is not None:
+        chunk = args.force_update == ForceUpdate.CHUNK.value
+        method = MethodName.CHUNK_FORCE if chunk else MethodName.VT_BRIDGE
+        run = args.adapter
+    elif args.refiner is not None:
+        method, run = MethodName.REFINER, args.refiner
+    elif args.privileged_adapter is not None:
+        method, run = MethodName.PRIVILEGED, args.privileged_adapter
+    elif args.expert_at_contact:
+        method, run = MethodName.EXPERT_AT_CONTACT, None
+    else:
+        force = reads_force(backbone.state_names)
+        method, run = (MethodName.FORCE_BACKBONE if force else MethodName.BACKBONE), None
+    return MethodRun(method, backbone, run, args.method)
 
 
 def _cmd_report(args: argparse.Namespace) -> int:
@@ -186,8 +205,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--method",
         default="",
-        help="name in the tables (default: backbone, or force-backbone for a backbone trained "
-        "--with-force, vt-bridge, refiner, privileged-residual or expert-at-contact)",
+        help="name in the tables (default: the method's: backbone, or force-backbone for a "
+        f"backbone trained --with-force, {MethodName.VT_BRIDGE}, {MethodName.REFINER}, "
+        f"{MethodName.PRIVILEGED} or {MethodName.EXPERT_AT_CONTACT})",
     )
     p.add_argument("--latency", type=int, default=0, help="backbone latency in 30 Hz ticks")
     p.add_argument(
@@ -195,7 +215,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         choices=[f.value for f in ForceUpdate],
         default=ForceUpdate.TICK.value,
         help="how often the adapter reads the force window: every 30 Hz tick (the method), or "
-        f"once at each chunk's start (a diagnostic; method {CHUNK_FORCE_METHOD})",
+        f"once at each chunk's start (a diagnostic; method {MethodName.CHUNK_FORCE})",
     )
     p.add_argument("--workers", type=int, default=1, help="trials run in this many processes")
     add_executor_arguments(p)
@@ -233,9 +253,9 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--methods",
         nargs="+",
         default=list(defaults.methods),
-        choices=METHODS,
+        choices=STUDY_METHODS,
         metavar="METHOD",
-        help=f"methods to train and evaluate, of: {', '.join(METHODS)} (default all but "
+        help=f"methods to train and evaluate, of: {', '.join(STUDY_METHODS)} (default all but "
         "vt-bridge+corrections; privileged-residual and expert-at-contact are bounds, "
         "privileged-residual reads hidden parameters)",
     )

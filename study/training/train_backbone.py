@@ -58,6 +58,17 @@ def read_summary(path: Path) -> dict | None:
     return data
 
 
+def trained_steps(folder: Path) -> float:
+    """Steps a backbone checkpoint was trained (0 when missing; inf when it keeps no count, as
+    a checkpoint trained before the count existed, taken as finished)."""
+    if not folder.exists():
+        return 0
+    summary = read_summary(folder)
+    if summary is None or "finished" not in summary:
+        return float("inf")
+    return int(summary["steps"])
+
+
 def refuse_unfinished_backbone(spec: str, allow: bool = False) -> None:
     """A ConfigError for ``lerobot:PATH`` trained fewer steps than asked, unless ``allow``."""
     kind, _, arg = spec.partition(":")

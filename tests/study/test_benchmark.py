@@ -5,14 +5,12 @@ from dataclasses import replace
 import pytest
 
 from core.errors import ConfigError
-from study.benchmark import (
-    CORRECTIONS,
-    DEFAULT_METHODS,
-    METHODS,
-    StudyConfig,
-    correction_method,
-    run_study,
-)
+from study.benchmark import run_study
+from study.methods.names import MethodName, correction_method
+from study.methods.registry import DEFAULT_METHODS, STUDY_METHODS
+from study.study_config import StudyConfig
+
+CORRECTIONS = MethodName.CORRECTIONS
 
 
 def test_tiny_study_writes_the_tables(tmp_path) -> None:
@@ -38,7 +36,7 @@ def test_tiny_study_writes_the_tables(tmp_path) -> None:
         "expert-at-contact",
         "force-backbone",
     )
-    assert METHODS == (*DEFAULT_METHODS, "vt-bridge+corrections")  # optional: not by default
+    assert STUDY_METHODS == (*DEFAULT_METHODS, "vt-bridge+corrections")  # optional: not by default
     for method in DEFAULT_METHODS:
         assert f"| {method} |" in text
     assert (tmp_path / "study/flip_rocker_switch/residuals_desired/hidden.json").is_file()

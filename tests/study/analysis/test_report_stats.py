@@ -143,7 +143,7 @@ def test_report_refuses_bad_outcomes(tmp_path) -> None:
 
 
 def test_default_trials_per_cell_is_20() -> None:
-    from study.benchmark import StudyConfig
+    from study.study_config import StudyConfig
     from vtb.cli import build_parser
 
     assert StudyConfig().trials == 20

@@ -15,7 +15,10 @@ from dataset.residuals.build import build_residuals
 from dataset.residuals.config import ResidualConfig
 from recorder.reader import read_episode
 from study.analysis.report import render_report, write_report
-from study.evaluation.evaluate import evaluate, write_results
+from study.evaluation.eval_result import write_results
+from study.evaluation.evaluate import evaluate
+from study.evaluation.settings import EvalSettings, MethodRun
+from study.methods.names import MethodName
 from study.training.train_backbone import BackboneTrainConfig, train_backbone
 from tests.adapter.test_train import SMALL
 from vtb.cli import main
@@ -43,13 +46,8 @@ def adapter_run(exported, tmp_path_factory):
 def test_eval_records_trials_and_encodes_each_chunk_once(adapter_run, tmp_path) -> None:
     calls = []
     result = evaluate(
-        "pump_bottle",
-        HoldBackbone(50),
-        adapter_run,
-        trials=2,
-        seed=900,
-        out=tmp_path / "trials",
-        max_duration=2.0,
+        MethodRun(MethodName.VT_BRIDGE, HoldBackbone(50), adapter_run),
+        EvalSettings("pump_bottle", trials=2, seed=900, out=tmp_path / "trials", max_duration=2.0),
         on_trial=lambda outcome, policy: calls.append(policy),
     )
     assert result.trials == 2 and [o.seed for o in result.outcomes] == [900, 901]
@@ -66,18 +64,16 @@ def test_eval_records_trials_and_encodes_each_chunk_once(adapter_run, tmp_path) 
     assert {"n_strict", "n_loose", "sr_strict", "rho_sl", "outcomes"} <= set(entry)
     assert entry["outcomes"][0]["seed"] == 900
     with pytest.raises(OutputExistsError):
-        evaluate("pump_bottle", HoldBackbone(50), adapter_run, 1, 900, tmp_path / "trials")
+        evaluate(
+            MethodRun(MethodName.VT_BRIDGE, HoldBackbone(50), adapter_run),
+            EvalSettings("pump_bottle", 1, 900, tmp_path / "trials"),
+        )
 
 
 def test_backbone_alone_holds_still(tmp_path) -> None:
     result = evaluate(
-        "flip_rocker_switch",
-        HoldBackbone(),
-        None,
-        trials=1,
-        seed=901,
-        out=tmp_path,
-        max_duration=1.0,
+        MethodRun(MethodName.BACKBONE, HoldBackbone()),
+        EvalSettings("flip_rocker_switch", trials=1, seed=901, out=tmp_path, max_duration=1.0),
     )
     ep = read_episode(result.outcomes[0].file, images=False)
     assert result.method == "backbone" and not result.n_loose
@@ -86,16 +82,10 @@ def test_backbone_alone_holds_still(tmp_path) -> None:
 
 def test_eval_resumes_past_recorded_trials_but_not_partial_ones(tmp_path) -> None:
     def run(trials: int, resume: bool):
-        return evaluate(
-            "flip_rocker_switch",
-            HoldBackbone(),
-            None,
-            trials,
-            seed=910,
-            out=tmp_path,
-            max_duration=0.5,
-            resume=resume,
+        settings = EvalSettings(
+            "flip_rocker_switch", trials, seed=910, out=tmp_path, max_duration=0.5, resume=resume
         )
+        return evaluate(MethodRun(MethodName.BACKBONE, HoldBackbone()), settings)
 
     first = run(1, resume=False)
     again = run(2, resume=True)
@@ -170,10 +160,11 @@ def test_refiner_trains_refines_and_runs_in_eval(adapter_run, tmp_path) -> None:
     args += ["--out", str(tmp_path / "trials"), "--json", str(tmp_path / "r.json")]
     assert main([*args, "--limit", "1.0"]) == 0
     entry = json.loads((tmp_path / "r.json").read_text())[0]
-    assert entry["method"] == "refiner" and [o["seed"] for o in entry["outcomes"]] == [950, 951]
+    assert entry["method"] == MethodName.REFINER == "vla-touch-refiner"
+    assert [o["seed"] for o in entry["outcomes"]] == [950, 951]
     for outcome in entry["outcomes"]:
         ep = read_episode(outcome["file"], images=False)
-        assert ep.complete and ep.header.source == "refiner" and ep.time[-1] <= 1.0
+        assert ep.complete and ep.header.source == MethodName.REFINER and ep.time[-1] <= 1.0
 
 
 def test_cartesian_adapter_drives_the_follower_through_ik(exported, tmp_path) -> None:
@@ -194,7 +185,8 @@ def test_cartesian_adapter_drives_the_follower_through_ik(exported, tmp_path) ->
     )
     train_adapter(res, run, cfg, SMALL, progress=False)
     result = evaluate(
-        "pump_bottle", HoldBackbone(50), run, 1, 960, tmp_path / "trials", max_duration=1.0
+        MethodRun(MethodName.VT_BRIDGE, HoldBackbone(50), run),
+        EvalSettings("pump_bottle", 1, 960, tmp_path / "trials", max_duration=1.0),
     )
     ep = read_episode(result.outcomes[0].file, images=False)
     assert np.isfinite(ep.q_des).all() and np.abs(ep.q_des - ep.q_des[0]).max() < 0.05
@@ -245,24 +237,13 @@ def test_the_force_window_is_held_per_chunk_only_when_asked(adapter_run, update)
 
 def test_eval_names_the_held_window_diagnostic(adapter_run, tmp_path) -> None:
     result = evaluate(
-        "pump_bottle",
-        HoldBackbone(50),
-        adapter_run,
-        trials=1,
-        seed=905,
-        out=tmp_path / "trials",
-        max_duration=0.3,
-        force_update=ForceUpdate.CHUNK,
+        MethodRun(MethodName.CHUNK_FORCE, HoldBackbone(50), adapter_run),
+        EvalSettings("pump_bottle", trials=1, seed=905, out=tmp_path / "trials", max_duration=0.3),
     )
     assert result.method == "vt-bridge-chunk-force"
     assert read_episode(result.outcomes[0].file, images=False).header.source == result.method
     with pytest.raises(ConfigError, match="needs --adapter"):
         evaluate(
-            "pump_bottle",
-            HoldBackbone(50),
-            None,
-            1,
-            906,
-            tmp_path / "t2",
-            force_update=ForceUpdate.CHUNK,
+            MethodRun(MethodName.CHUNK_FORCE, HoldBackbone(50)),
+            EvalSettings("pump_bottle", 1, 906, tmp_path / "t2"),
         )

@@ -12,7 +12,9 @@ from dataset.contact import ContactDetector
 from dataset.features import STATE
 from recorder.reader import read_episode
 from study.evaluation.evaluate import evaluate
-from study.methods.expert_at_contact import ExpertAtContact
+from study.evaluation.settings import EvalSettings, MethodRun
+from study.methods.expert_policy import ExpertAtContact
+from study.methods.names import MethodName
 from teleop.command_source import CommandSource
 from teleop.config import TeleopConfig
 from teleop.session import Episode, episode_rngs
@@ -120,14 +122,8 @@ def test_the_operator_takes_over_once_at_first_contact(recordings) -> None:
 def test_an_expert_at_contact_trial_runs_and_is_recorded(recordings, tmp_path) -> None:
     sources = []
     result = evaluate(
-        "pump_bottle",
-        ReplayBackbone(recordings / DEMO),
-        None,
-        trials=1,
-        seed=1,
-        out=tmp_path,
-        expert_at_contact=True,
-        max_duration=6.0,
+        MethodRun(MethodName.EXPERT_AT_CONTACT, ReplayBackbone(recordings / DEMO)),
+        EvalSettings("pump_bottle", trials=1, seed=1, out=tmp_path, max_duration=6.0),
         on_trial=lambda outcome, source: sources.append(source),
     )
     assert result.method == "expert-at-contact"
@@ -139,13 +135,7 @@ def test_an_expert_at_contact_trial_runs_and_is_recorded(recordings, tmp_path) -
     assert sources[0].takeovers == 1
     # A backbone that never touches anything keeps driving to the end.
     still = evaluate(
-        "pump_bottle",
-        HoldBackbone(),
-        None,
-        1,
-        2,
-        tmp_path,
-        expert_at_contact=True,
-        max_duration=0.5,
+        MethodRun(MethodName.EXPERT_AT_CONTACT, HoldBackbone()),
+        EvalSettings("pump_bottle", 1, 2, tmp_path, max_duration=0.5),
     )
     assert set(read_episode(still.outcomes[0].file, images=False).phase) == {"backbone"}

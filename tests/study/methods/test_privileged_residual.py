@@ -18,6 +18,8 @@ from dataset.residuals.config import ResidualConfig
 from dataset.residuals.store import ResidualEpisode
 from recorder.reader import read_episode
 from study.evaluation.evaluate import evaluate
+from study.evaluation.settings import EvalSettings, MethodRun
+from study.methods.names import MethodName
 from study.methods.privileged_policy import PrivilegedPolicy
 from study.training.hidden_params import HIDDEN_FILE, HiddenTable, build_hidden_table, hidden_table
 from study.training.privileged_adapter import PrivilegedResidualAdapter, load_privileged_adapter
@@ -164,14 +166,8 @@ def test_eval_gives_the_policy_the_trials_hidden_parameters(hold_residuals, tmp_
     train_privileged_adapter(hold_residuals, run, TINY, SMALL, progress=False)
     policies = []
     result = evaluate(
-        "pump_bottle",
-        HoldBackbone(50),
-        None,
-        trials=1,
-        seed=930,
-        out=tmp_path / "trials",
-        privileged_run=run,
-        max_duration=1.0,
+        MethodRun(MethodName.PRIVILEGED, HoldBackbone(50), run),
+        EvalSettings("pump_bottle", trials=1, seed=930, out=tmp_path / "trials", max_duration=1.0),
         on_trial=lambda o, p: policies.append(p),
     )
     assert result.method == "privileged-residual"

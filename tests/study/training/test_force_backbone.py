@@ -16,6 +16,8 @@ from dataset.residuals.config import ResidualConfig
 from dataset.residuals.store import ResidualDataset
 from recorder.reader import read_episode
 from study.evaluation.evaluate import evaluate
+from study.evaluation.settings import EvalSettings, MethodRun
+from study.methods.names import MethodName
 from study.training.train_backbone import BackboneTrainConfig, train_backbone
 from teleop.tasks.registry import TASKS
 
@@ -91,13 +93,8 @@ def test_a_force_free_backbone_stays_force_free(exported, tmp_path) -> None:
 def test_the_force_backbone_runs_in_eval_and_in_residuals(force_backbone, exported, tmp_path):
     backbone = make_backbone(f"lerobot:{force_backbone[0]}")
     result = evaluate(
-        "pump_bottle",
-        backbone,
-        None,
-        trials=1,
-        seed=940,
-        out=tmp_path / "trials",
-        max_duration=0.5,
+        MethodRun(MethodName.FORCE_BACKBONE, backbone),
+        EvalSettings("pump_bottle", trials=1, seed=940, out=tmp_path / "trials", max_duration=0.5),
     )
     ep = read_episode(result.outcomes[0].file, images=False)
     assert ep.complete and ep.header.source == "force-backbone" and np.isfinite(ep.q_des).all()

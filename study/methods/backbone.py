@@ -1,0 +1,54 @@
+"""The backbone alone, and the force backbone (the tactile baseline: wrench and external torques
+in its state): the slow-fast policy without an adapter."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from study.methods.entry import Method, StudyRun, TrainJob, TrialContext
+from study.methods.names import MethodName
+
+if TYPE_CHECKING:
+    from teleop.command_source import CommandSource
+
+FORCE_FOLDER = "backbone_force"
+
+
+def build_backbone_alone(ctx: TrialContext) -> CommandSource:
+    """The backbone's chunks played as they come (no residual)."""
+    from adapter.policy import SlowFastPolicy
+
+    return SlowFastPolicy(ctx.backbone, None, **ctx.policy_kwargs())
+
+
+def train_backbone_run(job: TrainJob, *, with_force: bool = False) -> None:
+    """Train (or continue) a backbone on the task's export unless it has ``backbone_steps``."""
+    from study.training.backbone_train_config import BackboneTrainConfig
+    from study.training.train_backbone import train_backbone, trained_steps
+
+    if trained_steps(job.run) >= job.backbone_steps:
+        return
+    what = "the force backbone" if with_force else "the backbone"
+    job.log(f"[{job.task}] training {what} ({job.backbone_steps} steps)")
+    train_backbone(
+        job.lerobot,
+        job.run,
+        BackboneTrainConfig(steps=job.backbone_steps, with_force=with_force),
+        repo_id=f"local/{job.task}",
+        progress=False,
+        resume=job.run.exists(),
+        log=job.log,
+    )
+
+
+def _train_force_backbone(job: TrainJob) -> None:
+    train_backbone_run(job, with_force=True)
+
+
+BACKBONE = Method(MethodName.BACKBONE, build_backbone_alone)
+FORCE_BACKBONE = Method(
+    MethodName.FORCE_BACKBONE,
+    build_backbone_alone,
+    study_run=StudyRun(FORCE_FOLDER, _train_force_backbone),
+    backbone=FORCE_FOLDER,
+)
