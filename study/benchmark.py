@@ -28,6 +28,7 @@ from dataset.residuals.choices import Target
 from dataset.residuals.config import ResidualConfig
 from recorder.record import record_many, targets
 from study.dagger import DaggerConfig, run_dagger
+from study.eval_result import trial_path
 from study.evaluate import EvalResult, TrialOutcome, evaluate
 from study.report import render_report
 from study.study_config import (
@@ -204,7 +205,7 @@ def run_study(out: Path, cfg: StudyConfig, log=print, executor: Executor | None 
                 executor=executor,
                 **{"adapter_run": None, **plan},
             )
-            write_json_atomic(path, [result.to_dict()])
+            write_json_atomic(path, [result.to_dict(path.parent)])
             results.append(result)
             log(
                 f"[{task}] {method}: strict {result.n_strict}/{result.trials}, "
@@ -237,5 +238,8 @@ def _load(path: Path, task: str, method: str) -> EvalResult:
     data = json.loads(path.read_text())[0]
     result = EvalResult(task, method, data["trials"], data["n_strict"], data["n_loose"])
     # The per-trial outcomes too: the report pairs methods seed by seed.
-    result.outcomes = [TrialOutcome(**o) for o in data.get("outcomes", [])]
+    result.outcomes = [
+        TrialOutcome(**{**o, "file": str(trial_path(path, o["file"]))})
+        for o in data.get("outcomes", [])
+    ]
     return result

@@ -3,11 +3,13 @@
 ``vtb eval --json X.json`` keeps the trials done so far in ``X.json.partial`` (replaced
 atomically after every trial, each entry marked ``unfinished``); the finished file is written
 whole at the end and the partial one removed, so a crash or a kill keeps what ran and never
-leaves a file that looks complete.
+leaves a file that looks complete. Each trial's recording is stored relative to the JSON
+file's folder (:func:`trial_path` reads it back), so the file means the same on any machine.
 """
 
 from __future__ import annotations
 
+import os
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -50,7 +52,12 @@ class EvalResult:
         """N_strict / N_loose, None when nothing reached the loose criterion."""
         return self.n_strict / self.n_loose if self.n_loose else None
 
-    def to_dict(self) -> dict:
+    def to_dict(self, folder: Path | None = None) -> dict:
+        """The JSON entry; with ``folder`` (the JSON file's), trial files relative to it."""
+        outcomes = [asdict(o) for o in self.outcomes]
+        if folder is not None:
+            for o in outcomes:
+                o["file"] = os.path.relpath(o["file"], folder) if o["file"] else o["file"]
         return {
             "task": self.task,
             "method": self.method,
@@ -60,7 +67,7 @@ class EvalResult:
             "sr_strict": self.sr_strict,
             "sr_loose": self.sr_loose,
             "rho_sl": self.rho_sl,
-            "outcomes": [asdict(o) for o in self.outcomes],
+            "outcomes": outcomes,
         }
 
 
@@ -79,10 +86,16 @@ def write_results(results: list[EvalResult], path: Path) -> None:
     """One JSON entry per (task, method), written whole (a temporary file, then a rename)."""
     if path.exists():
         raise OutputExistsError(path)
-    write_json_atomic(path, [r.to_dict() for r in results])
+    write_json_atomic(path, [r.to_dict(path.parent) for r in results])
 
 
 def write_partial_results(result: EvalResult, path: Path, planned: int) -> Path:
     """The trials done so far, beside the final ``path``, marked unfinished."""
-    entry = {**result.to_dict(), UNFINISHED: {"trials_planned": planned}}
+    entry = {**result.to_dict(path.parent), UNFINISHED: {"trials_planned": planned}}
     return write_json_atomic(partial_path(path), [entry])
+
+
+def trial_path(json_path: Path, file: str) -> Path:
+    """A trial's recording as stored in ``json_path`` (relative to its folder; an absolute path,
+    as older files hold, stays itself)."""
+    return Path(json_path).parent / file

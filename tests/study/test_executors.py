@@ -28,7 +28,8 @@ def _eval(tmp_path: Path, kind: str, workers: int) -> list[dict]:
     assert main([*args, "--out", str(out), "--json", str(result)]) == 0
     entries = json.loads(result.read_text())
     for outcome in entries[0]["outcomes"]:
-        outcome["file"] = str(Path(outcome["file"]).relative_to(out))  # the folder differs
+        # Stored relative to the JSON's folder; the trials' folder differs between the two.
+        outcome["file"] = str((result.parent / outcome["file"]).relative_to(out))
     return entries
 
 

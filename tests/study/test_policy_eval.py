@@ -172,7 +172,8 @@ def test_refiner_trains_refines_and_runs_in_eval(adapter_run, tmp_path) -> None:
     entry = json.loads((tmp_path / "r.json").read_text())[0]
     assert entry["method"] == "refiner" and [o["seed"] for o in entry["outcomes"]] == [950, 951]
     for outcome in entry["outcomes"]:
-        ep = read_episode(outcome["file"], images=False)
+        assert outcome["file"].startswith("trials/")  # relative to the JSON's folder
+        ep = read_episode(tmp_path / outcome["file"], images=False)
         assert ep.complete and ep.header.source == "refiner" and ep.time[-1] <= 1.0
 
 
