@@ -32,7 +32,19 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     if work.exists():
         shutil.rmtree(work)
     work.mkdir(parents=True)
-    start = time.perf_counter()
+    from teleop import kernels
+
+    cold = not kernels.cached()  # the first run in a checkout: numba compiles the loop's kernels
+    if cold:
+        print(
+            f"compiling the 1 kHz loop's kernels (once per checkout, about "
+            f"{kernels.FIRST_COMPILE_S} s here)...",
+            flush=True,
+        )
+    took = kernels.warm_up(args.task)  # compiles, or loads the cache: outside the speed line
+    if cold:
+        print(f"compiled in {took:.1f} s; later runs load them from the cache", flush=True)
+    start = time.perf_counter()  # the speed line counts the episode alone, not the compile
     mcap_path = work / f"{episode_id(args.task, args.seed)}.mcap"
     with Episode(args.task, args.seed) as episode:
         print(f"task {args.task}: {episode.task.instruction!r}, seed {args.seed}")

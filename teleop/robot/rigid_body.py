@@ -159,8 +159,12 @@ def dynamics_terms(
                 local_pos[r] = f[_POS + r] + shift
         # oMi = oMi[parent] * liMi.
         if parent < 0:
-            rot[j] = local_rot
-            pos[j] = local_pos
+            # Element by element: an array assignment would compile numba's shape-mismatch
+            # error message (string formatting), about half of this kernel's compile time.
+            for r in range(3):
+                for col in range(3):
+                    rot[j, r, col] = local_rot[r, col]
+                pos[j, r] = local_pos[r]
         else:
             for r in range(3):
                 for col in range(3):
