@@ -29,7 +29,7 @@ from dataset.residuals.config import ResidualConfig
 from recorder.record import record_many, targets
 from study.analysis.report import render_report
 from study.corrections.dagger import DaggerConfig, run_dagger
-from study.evaluation.eval_result import EvalResult, TrialOutcome
+from study.evaluation.eval_result import EvalResult, TrialOutcome, trial_path
 from study.evaluation.evaluate import evaluate
 from study.evaluation.settings import EvalSettings, MethodRun
 from study.methods.backbone import train_backbone_run
@@ -188,7 +188,7 @@ def evaluate_the_methods(
         )
         method = MethodRun(entry.name, _backbone_of(entry, base, backbone), run, name)
         result = evaluate(method, settings, executor=study.executor)
-        write_json_atomic(path, [result.to_dict()])
+        write_json_atomic(path, [result.to_dict(path.parent)])
         results.append(result)
         log(
             f"[{task}] {name}: strict {result.n_strict}/{result.trials}, "
@@ -226,5 +226,8 @@ def _load(path: Path, task: str, method: str) -> EvalResult:
     data = json.loads(path.read_text())[0]
     result = EvalResult(task, method, data["trials"], data["n_strict"], data["n_loose"])
     # The per-trial outcomes too: the report pairs methods seed by seed.
-    result.outcomes = [TrialOutcome(**o) for o in data.get("outcomes", [])]
+    result.outcomes = [
+        TrialOutcome(**{**o, "file": str(trial_path(path, o["file"]))})
+        for o in data.get("outcomes", [])
+    ]
     return result

@@ -163,7 +163,8 @@ def test_refiner_trains_refines_and_runs_in_eval(adapter_run, tmp_path) -> None:
     assert entry["method"] == MethodName.REFINER == "vla-touch-refiner"
     assert [o["seed"] for o in entry["outcomes"]] == [950, 951]
     for outcome in entry["outcomes"]:
-        ep = read_episode(outcome["file"], images=False)
+        assert outcome["file"].startswith("trials/")  # relative to the JSON's folder
+        ep = read_episode(tmp_path / outcome["file"], images=False)
         assert ep.complete and ep.header.source == MethodName.REFINER and ep.time[-1] <= 1.0
 
 
