@@ -16,6 +16,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
 from tqdm import tqdm
 
 from core.errors import ConfigError, InputFileError, VtbError
@@ -23,6 +24,7 @@ from dataset.export_leftovers import BUILDING, REPLACED, clean_leftovers, work_f
 from dataset.features import (
     ACTION,
     CAMERAS,
+    DISTURBANCE,
     EFFORT,
     FPS,
     INTERVENING,
@@ -75,6 +77,14 @@ def _stored_state_names(root: Path) -> tuple[str, ...]:
         ) from None
 
 
+def _has_feature(root: Path, key: str) -> bool:
+    """Whether an existing dataset's ``meta/info.json`` has the feature ``key``."""
+    try:
+        return key in json.loads((root / "meta/info.json").read_text())["features"]
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        raise InputFileError(root / "meta/info.json", f"no features ({exc})") from None
+
+
 def _frames(episode: RecordedEpisode, with_force: bool) -> EpisodeFrames:
     frames = episode_frames(episode)
     if not with_force:
@@ -96,6 +106,8 @@ def _shared_columns(frames: EpisodeFrames, features: set[str]) -> EpisodeFrames:
     elif POLICY_COMMAND not in v:
         v[POLICY_COMMAND] = v[ACTION].copy()
         v[INTERVENING] = v[ACTION][:, :1] * 0.0
+    if DISTURBANCE in features and DISTURBANCE not in v:  # an undisturbed episode
+        v[DISTURBANCE] = np.zeros((len(v[ACTION]), 3), np.float32)
     return EpisodeFrames(v, frames.task)
 
 
@@ -111,9 +123,12 @@ class Skip:
 
 def _plan(
     files: list[Path], known: set[str], include_incomplete: bool
-) -> tuple[list[Path], list[Skip]]:
+) -> tuple[list[Path], list[Skip], set[Path]]:
+    """The files to add, the files left out and why, and which of those to add are disturbed
+    demonstrations."""
     chosen: list[Path] = []
     skips: list[Skip] = []
+    disturbed: set[Path] = set()
     for path in files:
         try:
             ep = read_episode(path, images=False)
@@ -135,7 +150,9 @@ def _plan(
                 continue
         known.add(ep.episode_id)
         chosen.append(path)
-    return chosen, skips
+        if ep.header is not None and ep.header.disturbance:
+            disturbed.add(path)
+    return chosen, skips, disturbed
 
 
 def _nothing_to_export(inputs: list[str | Path], skips: list[Skip]) -> VtbError:
@@ -185,7 +202,13 @@ def export(
             log(f"skip {line}")
 
     files = episode_files(inputs)
-    chosen, skips = _plan(files, {e.episode_id for e in existing}, include_incomplete)
+    chosen, skips, disturbed = _plan(files, {e.episode_id for e in existing}, include_incomplete)
+    if existing and disturbed and not _has_feature(root, DISTURBANCE):
+        first = sorted(disturbed)[0]
+        raise ConfigError(
+            f"{first}: a disturbed demonstration, and {root} has no {DISTURBANCE} column "
+            f"({len(disturbed)} such files): export them into a new dataset"
+        )
     if not chosen and not (existing and files):
         raise _nothing_to_export(inputs, skips)
     for entry in skips:
@@ -206,6 +229,7 @@ def export(
             state_names=state_names,
             state_with_force=state_with_force,
             progress=progress,
+            disturbed=bool(disturbed),
         )
     return report
 
@@ -222,6 +246,7 @@ def _write(
     state_names: tuple[str, ...],
     state_with_force: bool,
     progress: bool,
+    disturbed: bool = False,
 ) -> None:
     """Build the dataset in a work folder beside ``root`` and move it into place."""
     from lerobot.configs.video import RGBEncoderConfig
@@ -241,7 +266,12 @@ def _write(
             ds = LeRobotDataset.create(
                 repo_id,
                 FPS,
-                lerobot_features(*size, state_names, shared=first.policy_command is not None),
+                lerobot_features(
+                    *size,
+                    state_names,
+                    shared=first.policy_command is not None,
+                    disturbed=disturbed,
+                ),
                 root=tmp,
                 robot_type=ROBOT_TYPE,
                 use_videos=True,

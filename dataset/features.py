@@ -35,6 +35,10 @@ correction (``action`` holds what the follower tracked)."""
 INTERVENING = "intervening"
 """Shared-control exports only: (1,) float32, 1 while the operator corrected."""
 SHARED_KEYS = (POLICY_COMMAND, INTERVENING)
+DISTURBANCE = "disturbance"
+"""Exports holding disturbed demonstrations only: (3,) m, the tool offset injected between the
+operator's command (``action``, the label) and the follower; zero in undisturbed episodes."""
+DISTURBANCE_NAMES = ["dx", "dy", "dz"]
 RECORDING_ID = "recording_id"
 """Per-frame string: the source recording's episode id (``task_seed``). A data column survives
 lerobot's edit tools (delete, split, merge), which drop extra files in ``meta/``."""
@@ -51,11 +55,17 @@ def image_key(camera: str) -> str:
 
 
 def lerobot_features(
-    height: int, width: int, state_names: Sequence[str] = STATE_NAMES, *, shared: bool = False
+    height: int,
+    width: int,
+    state_names: Sequence[str] = STATE_NAMES,
+    *,
+    shared: bool = False,
+    disturbed: bool = False,
 ) -> dict[str, dict]:
     """The feature dict given to ``LeRobotDataset.create``; every numeric feature has names.
     ``state_names`` lays out ``observation.state`` (``dataset.force_state``); ``shared`` adds
-    the shared-control columns ``policy_command`` and ``intervening``."""
+    the shared-control columns ``policy_command`` and ``intervening``; ``disturbed`` the
+    ``disturbance`` column."""
 
     def vec(names: list[str]) -> dict:
         return {"dtype": "float32", "shape": (len(names),), "names": names}
@@ -84,6 +94,8 @@ def lerobot_features(
     if shared:
         features[POLICY_COMMAND] = vec(STATE_NAMES)
         features[INTERVENING] = vec(["intervening"])
+    if disturbed:
+        features[DISTURBANCE] = vec(DISTURBANCE_NAMES)
     return features
 
 
@@ -126,6 +138,8 @@ def episode_frames(episode: RecordedEpisode) -> EpisodeFrames:
     if episode.policy_command is not None and episode.intervening is not None:
         values[POLICY_COMMAND] = episode.policy_command.astype(f32)
         values[INTERVENING] = episode.intervening.reshape(-1, 1).astype(f32)
+    if episode.disturbance is not None:
+        values[DISTURBANCE] = episode.disturbance.astype(f32)
     return EpisodeFrames(values, header.instruction)
 
 

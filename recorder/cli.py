@@ -18,6 +18,7 @@ from core.errors import (
 from core.executors.factory import add_executor_arguments, executor_of
 from teleop.cli import describe, parse_size
 from teleop.config import CameraConfig, TeleopConfig
+from teleop.disturbance.spec import allowed, parse_disturb
 from teleop.tasks.registry import DEFAULT_TASK, TASKS
 
 if TYPE_CHECKING:
@@ -45,6 +46,7 @@ def _cmd_record(args: argparse.Namespace) -> int:
     TASKS.require(args.task)
     require_positive("--episodes", args.episodes)
     require_positive("--workers", args.workers)
+    disturb = parse_disturb(args.disturb) if args.disturb is not None else ()
     out = Path(args.out)
     _require_folder("--out", out)
     executor = executor_of(args)  # Ray starts at its first use
@@ -88,6 +90,7 @@ def _cmd_record(args: argparse.Namespace) -> int:
                 on_episode,
                 lambda dt: sim_bar.update(dt),
                 executor=executor,
+                disturb=disturb,
             )
     finally:
         episodes_bar.close()
@@ -151,6 +154,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--workers", type=int, default=1, help="parallel processes (default 1)")
     p.add_argument("--camera-size", default="224x224", help="WxH of both cameras")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
+    p.add_argument(
+        "--disturb",
+        metavar="SPEC[,SPEC...]",
+        help="disturbed demonstrations (DART): seeded, bounded offsets between the leader and "
+        "the follower, recorded on /disturbance; the label stays the operator's command. "
+        f"Families: {allowed()}. Default: off",
+    )
     add_executor_arguments(p)
     p.set_defaults(func=_cmd_record)
     p = sub.add_parser("verify", help="check recordings; exits non-zero if any file fails")

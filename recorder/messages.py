@@ -101,6 +101,12 @@ def sample_messages(
             (Topic.POLICY_COMMAND, _joints(t, COMMAND_NAMES, shared.policy_command)),
             (Topic.OPERATOR_CORRECTION, _joints(t, COMMAND_NAMES, shared.correction)),
         ]
+    if sample.disturbance is not None:
+        x, y, z = (float(v) for v in sample.disturbance.offset)
+        out += [
+            (Topic.DISTURBANCE, {"header": _header(t), "vector": {"x": x, "y": y, "z": z}}),
+            (Topic.DISTURBANCE_JOINTS, _joints(t, ARM_NAMES, sample.disturbance.joints)),
+        ]
     out.append((Topic.PROGRESS, progress_payload(sample)))
     return out
 

@@ -59,6 +59,8 @@ class EpisodeHeader:
     policy: dict[str, str] = field(default_factory=dict)
     """The policy that drove (``backbone``: its id, ``adapter``: the run folder or empty,
     ``correct``: "true" when the operator could intervene); empty for teleoperation."""
+    disturbance: str = ""
+    """The ``--disturb`` SPEC of a disturbed demonstration (``approach:0.0075``), else empty."""
 
     def to_record(self) -> dict[str, str]:
         out = {k: v if isinstance(v, str) else json.dumps(v) for k, v in asdict(self).items()}
@@ -66,6 +68,8 @@ class EpisodeHeader:
         out["start_time_ns"] = str(self.start_time_ns)
         if not self.policy:
             del out["policy"]  # teleoperation records stay as they were
+        if not self.disturbance:
+            del out["disturbance"]
         return out
 
     @staticmethod
@@ -82,6 +86,7 @@ class EpisodeHeader:
             source=data.get("source", "teleop"),
             start_time_ns=int(data.get("start_time_ns", "0")),
             policy=json.loads(data.get("policy", "{}")),
+            disturbance=data.get("disturbance", ""),
         )
 
 

@@ -249,6 +249,17 @@ def read_episode(path: str | Path, *, images: bool = True) -> RecordedEpisode:
         ):
             fields[key] = _array(path, topic, [list(m.position) for m in rows(topic)], 8)
         fields["intervening"] = np.array([bool(p.get("intervening")) for p in progress])
+    if by_topic.get(Topic.DISTURBANCE.value):  # disturbed demonstrations only
+        vectors = rows(Topic.DISTURBANCE)
+        fields["disturbance"] = _array(
+            path, Topic.DISTURBANCE, [[m.vector.x, m.vector.y, m.vector.z] for m in vectors], 3
+        )
+        fields["disturbance_joints"] = _array(
+            path,
+            Topic.DISTURBANCE_JOINTS,
+            [list(m.position) for m in rows(Topic.DISTURBANCE_JOINTS)],
+            7,
+        )
     cameras: dict[str, list[bytes]] = {}
     if images:
         for topic, name in ((Topic.LEFT_IMAGE, "left"), (Topic.WRIST_IMAGE, "wrist")):

@@ -15,6 +15,7 @@ from recorder.metadata import EpisodeHeader, EpisodeOutcome, software_versions
 from recorder.scene_frames import SceneFrames, scene_frames
 from recorder.writer import EpisodeWriter, LeftoverPartialError, partial_path
 from teleop.config import TeleopConfig
+from teleop.disturbance.spec import DisturbanceSpec, spec_text
 from teleop.sample import EpisodeResult, Sample
 from teleop.session import Episode
 from teleop.tasks.registry import TASKS
@@ -60,6 +61,7 @@ def header_for(
         source=source,
         start_time_ns=recording_start_ns() if start_time_ns is None else start_time_ns,
         policy=dict(policy or {}),
+        disturbance=spec_text(episode.disturb),
     )
 
 
@@ -158,9 +160,13 @@ def targets(
     return pairs
 
 
-def record_job(job: tuple[str, int, Path, TeleopConfig]) -> RecordedSummary:
+RecordJob = tuple[str, int, Path, TeleopConfig, tuple[DisturbanceSpec, ...]]
+"""(task, seed, output file, configuration, disturbances) of one episode."""
+
+
+def record_job(job: RecordJob) -> RecordedSummary:
     """One episode in a worker (a pool process or a Ray task)."""
-    task, seed, path, config = job
+    task, seed, path, config, disturb = job
     # A partial file here is an earlier attempt of this very job (the driver refused existing
     # ones before any job started): a retried task starts the recording again.
     partial_path(path).unlink(missing_ok=True)
@@ -171,13 +177,13 @@ def record_job(job: tuple[str, int, Path, TeleopConfig]) -> RecordedSummary:
             report_progress(t - last[0])
             last[0] = t
 
-    with Episode(task, seed, config) as episode:
+    with Episode(task, seed, config, disturb=disturb) as episode:
         summary = record_episode(episode, path, on_sample=report)
     report_progress(summary.result.duration - last[0])
     return summary
 
 
-def _label(job: tuple[str, int, Path, TeleopConfig]) -> str:
+def _label(job: RecordJob) -> str:
     return f"{job[0]} seed {job[1]} ({job[2]})"
 
 
@@ -192,23 +198,27 @@ def record_many(
     on_sim_time: Callable[[float], None],
     skip_finished: bool = False,
     executor: Executor | None = None,
+    disturb: tuple[DisturbanceSpec, ...] = (),
 ) -> list[RecordedSummary]:
     """Record ``episodes`` episodes into ``out`` with ``workers`` processes (with
     ``skip_finished``, only those whose file does not exist yet). ``executor`` (default: a
-    pool of ``workers`` processes; one worker runs here) says where episodes run."""
+    pool of ``workers`` processes; one worker runs here) says where episodes run. ``disturb``
+    records disturbed demonstrations (:mod:`teleop.disturbance`)."""
     TASKS.create(task)
     if episodes < 1:
         raise ConfigError(f"--episodes must be at least 1, got {episodes}")
     if workers < 1:
         raise ConfigError(f"--workers must be at least 1, got {workers}")
     out.mkdir(parents=True, exist_ok=True)
-    jobs = [(task, s, p, config) for s, p in targets(out, task, seed, episodes, skip_finished)]
+    jobs = [
+        (task, s, p, config, disturb) for s, p in targets(out, task, seed, episodes, skip_finished)
+    ]
     summaries: list[RecordedSummary] = []
     executor = executor or ProcessExecutor(workers)
     if runs_here(executor):
-        for task_name, s, p, cfg in jobs:
+        for task_name, s, p, cfg, dist in jobs:
             clock = _SimClock(on_sim_time)
-            with Episode(task_name, s, cfg) as episode:
+            with Episode(task_name, s, cfg, disturb=dist) as episode:
                 summary = record_episode(episode, p, on_sample=clock)
             clock.close(summary.result.duration)
             summaries.append(summary)

@@ -73,6 +73,11 @@ class RecordedEpisode:
     """(N, 8) the operator's delta through the leader (zero while passive)."""
     intervening: np.ndarray | None = None
     """(N,) bool, the operator was correcting."""
+    disturbance: np.ndarray | None = None
+    """(N, 3) m, the tool offset injected in a disturbed demonstration (base frame); the
+    follower tracked ``q_des + disturbance_joints``. None when not disturbed."""
+    disturbance_joints: np.ndarray | None = None
+    """(N, 7) rad, the joint offset the follower added to ``q_des``."""
     images: dict[str, list[bytes]] = field(default_factory=dict)
     """JPEG bytes per camera (``left``, ``wrist``), one per sample."""
     events: list[RecordedEvent] = field(default_factory=list)

@@ -36,6 +36,7 @@ class Ros2Type(StrEnum):
     STRING = "std_msgs/msg/String"
     TF_MESSAGE = "tf2_msgs/msg/TFMessage"
     CAMERA_INFO = "sensor_msgs/msg/CameraInfo"
+    VECTOR3_STAMPED = "geometry_msgs/msg/Vector3Stamped"
 
 
 MSGDEFS: dict[Ros2Type, str] = {
@@ -61,6 +62,11 @@ MSGDEFS: dict[Ros2Type, str] = {
         "std_msgs/Header header\ngeometry_msgs/Wrench wrench",
         *_HEADER_DEPS,
         ("geometry_msgs/Wrench", "geometry_msgs/Vector3 force\ngeometry_msgs/Vector3 torque"),
+        ("geometry_msgs/Vector3", _VECTOR3),
+    ),
+    Ros2Type.VECTOR3_STAMPED: _with_deps(
+        "std_msgs/Header header\ngeometry_msgs/Vector3 vector",
+        *_HEADER_DEPS,
         ("geometry_msgs/Vector3", _VECTOR3),
     ),
     Ros2Type.STRING: "string data",
@@ -122,6 +128,8 @@ class Topic(StrEnum):
     POLICY_COMMAND = "/policy/command"
     OPERATOR_CORRECTION = "/operator/correction"
     EVENTS = "/follower/events"
+    DISTURBANCE = "/disturbance"
+    DISTURBANCE_JOINTS = "/disturbance/joints"
     ROBOT_DESCRIPTION = "/robot_description"
     TF_STATIC = "/tf_static"
     TF = "/tf"
@@ -159,6 +167,8 @@ TOPICS: tuple[TopicSpec, ...] = (
     TopicSpec(Topic.POLICY_COMMAND, Ros2Type.JOINT_STATE, False),
     TopicSpec(Topic.OPERATOR_CORRECTION, Ros2Type.JOINT_STATE, False),
     TopicSpec(Topic.EVENTS, EVENT_SCHEMA_NAME, False, per_sample=False),
+    TopicSpec(Topic.DISTURBANCE, Ros2Type.VECTOR3_STAMPED, False),
+    TopicSpec(Topic.DISTURBANCE_JOINTS, Ros2Type.JOINT_STATE, False),
     TopicSpec(Topic.ROBOT_DESCRIPTION, Ros2Type.STRING, False, per_sample=False, latched=True),
     TopicSpec(Topic.TF_STATIC, Ros2Type.TF_MESSAGE, False, per_sample=False, latched=True),
     TopicSpec(Topic.TF, Ros2Type.TF_MESSAGE, False),
@@ -171,6 +181,10 @@ cameras' without rendering, and the robot description, transforms and camera inf
 recorded before they existed."""
 SHARED_CONTROL_TOPICS = frozenset({Topic.POLICY_COMMAND.value, Topic.OPERATOR_CORRECTION.value})
 """Written only when a policy and the operator share control (``vtb record-policy``)."""
+DISTURBANCE_TOPICS = frozenset({Topic.DISTURBANCE, Topic.DISTURBANCE_JOINTS})
+"""Written only in disturbed demonstrations (``vtb record --disturb``), whose channels carry the
+SPEC in their metadata (``spec``): the injected tool offset (m, base frame) and the joint offset
+(rad) the follower added to ``/follower/joint_command``, the operator's own command."""
 SPEC_BY_TOPIC: dict[str, TopicSpec] = {spec.topic.value: spec for spec in TOPICS}
 
 BASE_FRAME = "panda_link0"

@@ -27,6 +27,7 @@ class SampleEncoder:
         self._arm = JointStateEncoder(BASE_FRAME, ARM_NAMES)
         self._pose = StampedFloatsEncoder(BASE_FRAME, 7)
         self._wrench = StampedFloatsEncoder(BASE_FRAME, 6)
+        self._vector = StampedFloatsEncoder(BASE_FRAME, 3)
 
     def _pose_bytes(self, t: int, pose: Pose) -> bytes:
         return self._pose.encode(t, pose.position, pose.quaternion)
@@ -62,6 +63,11 @@ class SampleEncoder:
             out += [
                 (Topic.POLICY_COMMAND, self._command.encode(t, shared.policy_command)),
                 (Topic.OPERATOR_CORRECTION, self._command.encode(t, shared.correction)),
+            ]
+        if sample.disturbance is not None:
+            out += [
+                (Topic.DISTURBANCE, self._vector.encode(t, sample.disturbance.offset)),
+                (Topic.DISTURBANCE_JOINTS, self._arm.encode(t, sample.disturbance.joints)),
             ]
         out.append((Topic.PROGRESS, progress_payload(sample)))
         return out

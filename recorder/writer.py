@@ -28,6 +28,7 @@ from recorder.messages import stamp
 from recorder.metadata import FINAL_RECORD, START_RECORD, EpisodeHeader, EpisodeOutcome
 from recorder.ros2_types import (
     CAMERA_TOPICS,
+    DISTURBANCE_TOPICS,
     EVENT_JSON_SCHEMA,
     EVENT_SCHEMA_NAME,
     JSON_SCHEMA_NAME,
@@ -100,6 +101,8 @@ class EpisodeWriter:
         for spec in TOPICS:
             if scene is None and spec.topic in SCENE_TOPICS:
                 continue
+            if not header.disturbance and spec.topic in DISTURBANCE_TOPICS:
+                continue  # undisturbed files stay byte for byte as they were
             if spec.schema not in schema_ids:
                 schema_ids[spec.schema] = self._register_schema(spec.schema)
             ros = spec.schema in set(Ros2Type)
@@ -107,6 +110,7 @@ class EpisodeWriter:
                 topic=spec.topic.value,
                 message_encoding=MessageEncoding.CDR if ros else MessageEncoding.JSON,
                 schema_id=schema_ids[spec.schema],
+                metadata={"spec": header.disturbance} if spec.topic in DISTURBANCE_TOPICS else {},
             )
             if ros:
                 self._encoders[spec.topic] = self._encoder(spec.schema)

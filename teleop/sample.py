@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from teleop.command_source import LeaderState, SharedControlState
+from teleop.disturbance.state import DisturbanceState
 from teleop.robot.safety import ReflexEvent
 from teleop.tasks.base import TaskProgress, TaskVariation
 
@@ -34,7 +35,8 @@ class Sample:
     tau: np.ndarray
     """Measured joint torques, Nm (9,) (fingers: N)."""
     q_des: np.ndarray
-    """Desired arm joints the controller tracks, rad (7,)."""
+    """Desired arm joints, rad (7,): the command source's (the operator's, in teleoperation).
+    The controller tracks them, plus ``disturbance.joints`` in a disturbed demonstration."""
     gripper_command: float
     """Commanded opening per finger, m."""
     pose_desired: Pose
@@ -56,6 +58,8 @@ class Sample:
     """RGB (H, W, 3) uint8 by camera name, or None without rendering."""
     shared: SharedControlState | None = None
     """Policy command and operator correction under shared control; None otherwise."""
+    disturbance: DisturbanceState | None = None
+    """What was injected between the command and the follower; None when not disturbed."""
 
 
 @dataclass(frozen=True)

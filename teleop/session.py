@@ -10,6 +10,9 @@ import numpy as np
 from teleop.cameras import CameraRig
 from teleop.command_source import CommandSource
 from teleop.config import ARM_DOF, HOME_Q, TeleopConfig
+from teleop.disturbance.injector import Disturbance
+from teleop.disturbance.spec import DisturbanceSpec
+from teleop.operator.felt_click import Role
 from teleop.operator.scripted import ScriptedOperator
 from teleop.operator.teleop_source import TeleopSource
 from teleop.robot.follower import Follower
@@ -41,12 +44,20 @@ def episode_rngs(seed: int) -> tuple[np.random.Generator, np.random.Generator, i
     )
 
 
+def disturbance_rng(seed: int) -> np.random.Generator:
+    """The episode's fourth stream, for injected disturbances: the first three are those of
+    :func:`episode_rngs` whatever is drawn here (a spawned child depends on its index only)."""
+    return np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(3,)))
+
+
 class Episode:
     """Build with a task and seed; iterate :meth:`samples`; read :attr:`result` at the end.
 
     ``source`` defaults to bilateral teleoperation with the task's scripted operator. A
     ``source_factory`` receives the task, its visible variation and the seed and returns any
-    other :class:`CommandSource` (a policy).
+    other :class:`CommandSource` (a policy). ``disturb`` injects seeded disturbances between
+    the source's command and the follower (:mod:`teleop.disturbance`): the follower tracks the
+    command plus the disturbance, and the samples keep the source's command as ``q_des``.
     """
 
     def __init__(
@@ -57,6 +68,7 @@ class Episode:
         *,
         render: bool = True,
         source_factory: Callable[[Task, dict[str, float], int], CommandSource] | None = None,
+        disturb: tuple[DisturbanceSpec, ...] = (),
     ) -> None:
         self.config = config if config is not None else TeleopConfig()
         self.task = TASKS.create(task) if isinstance(task, str) else task
@@ -74,9 +86,20 @@ class Episode:
         if source_factory is None:
             leader = Leader(self.task.tool, self.config.leader, self.config.timestep)
             plan = self.task.plan(dict(self.variation.visible))
-            self.source: CommandSource = TeleopSource(leader, ScriptedOperator(plan, operator_rng))
+            # Disturbed, its hand's motion is not the part's: it judges a click as when correcting.
+            role = Role.CORRECTION if disturb else Role.TELEOPERATION
+            operator = ScriptedOperator(plan, operator_rng, role=role)
+            self.source: CommandSource = TeleopSource(leader, operator)
         else:
             self.source = source_factory(self.task, dict(self.variation.visible), seed)
+        self.disturb = tuple(disturb)
+        self.disturbance = (
+            Disturbance(self.disturb, self.follower.dynamics, disturbance_rng(seed))
+            if self.disturb
+            else None
+        )
+        self._label = self.follower.q_des
+        """The source's command (7,) rad: what the follower tracks, less any disturbance."""
         self.cameras = CameraRig(self.model, self.config.camera) if render else None
         self.progress = TaskProgress()
         self.result: EpisodeResult | None = None
@@ -97,7 +120,8 @@ class Episode:
     def _sample(self) -> Sample:
         f = self.follower
         q_full = f.data.qpos[:9].copy()
-        pos_d, rot_d = f.tool_pose(f.q_des)
+        q_des = f.q_des if self.disturbance is None else self._label
+        pos_d, rot_d = f.tool_pose(q_des)
         pos_e, rot_e = f.tool_pose(f.q[:ARM_DOF])
         truth_point = f.dynamics.tool_pose(q_full)[0]
         self._peak_force = max(self._peak_force, float(np.linalg.norm(f.wrench_ext[:3])))
@@ -106,7 +130,7 @@ class Episode:
             q=f.q.copy(),
             qd=f.qd.copy(),
             tau=f.measured_torque(),
-            q_des=f.q_des.copy(),
+            q_des=q_des.copy(),
             gripper_command=f.gripper_command,
             pose_desired=Pose(pos_d, _quat_xyzw(rot_d)),
             pose_executed=Pose(pos_e, _quat_xyzw(rot_e)),
@@ -118,6 +142,7 @@ class Episode:
             phase=self.source.phase,
             images=self.cameras.render(f.data) if self.cameras is not None else None,
             shared=self.source.shared_state(),
+            disturbance=self.disturbance.state() if self.disturbance is not None else None,
         )
 
     def samples(
@@ -136,6 +161,7 @@ class Episode:
         f = self.follower
         f.reset(np.asarray(HOME_Q), self.task.plan(dict(self.variation.visible)).gripper)
         self.source.reset(f)
+        self._label = f.q_des
         mujoco.mj_forward(self.model, f.data)
         self.progress = self.monitor.update(f.data)
         steps_per_sample = 1.0 / (cfg.sample_rate * cfg.timestep)
@@ -144,7 +170,12 @@ class Episode:
         yield self._sample()
         for step in range(1, max_steps + 1):
             command = self.source.step(f, self.progress.phase_cue)
-            f.command(command.q_des, command.gripper)
+            if self.disturbance is None:
+                f.command(command.q_des, command.gripper)
+            else:
+                self._label = command.q_des
+                offset = self.disturbance.step(f.time, self.source.phase, command.q_des, f.q)
+                f.command(command.q_des + offset, command.gripper)
             self.monitor.apply(f.data)
             f.step()
             if on_step is not None:

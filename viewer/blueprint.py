@@ -32,6 +32,7 @@ def contact_blueprint(roots: list[str]) -> rrb.Blueprint:
             _series("external joint torques (Nm)", roots, "joints/tau_ext"),
             _series("leader feedback torque (Nm)", roots, "leader/**"),
             _series("policy command vs corrected (rad), intervening", roots, "shared/**"),
+            _series("disturbance: injected tool offset x y z (m)", roots, "disturbance/**"),
             rrb.TextDocumentView(name="metadata", origin=f"/{first}/metadata"),
         ),
     )

@@ -49,6 +49,8 @@ def _metadata_markdown(episode: RecordedEpisode) -> str:
             f"- hidden: `{json.dumps(h.hidden)}`",
             f"- versions: `{json.dumps(h.versions)}`",
         ]
+        if h.disturbance:
+            lines.append(f"- disturbance: `{h.disturbance}`")
     if o is not None:
         lines += [
             f"- success strict / loose: {o.success_strict} / {o.success_loose}",
@@ -89,6 +91,9 @@ def log_episode(rec: rr.RecordingStream, episode: RecordedEpisode) -> str:
         scalars("shared/policy_command", episode.policy_command[:, :7])
         scalars("shared/corrected_command", episode.q_des)
         scalars("shared/intervening", episode.intervening.astype(float))
+    if episode.disturbance is not None:
+        # A disturbed demonstration: the tool offset the follower was pushed by, m.
+        scalars("disturbance/offset", episode.disturbance)
     scalars("task/cue", episode.cue)
     scalars("task/contact", episode.contact.astype(float))
     for name, frames in episode.images.items():

@@ -39,7 +39,8 @@ class Role(StrEnum):
     follower's tool it sees, which moves on down only when the part gives. And having taken
     over mid-press it trusts a felt click only once it sees the task done within
     ``VISION_BACKUP`` s: a drop may be the part slipping into place (a plug off the rim into
-    the funnel), not the latch."""
+    the funnel), not the latch. A disturbed demonstration's operator judges the same way: the
+    disturbance moves the follower against its hand, and slips the plug into the funnel."""
 
 
 class ClickJudge:

@@ -36,7 +36,7 @@ def raises_once(job: tuple[Path, tuple]) -> object:
 
 def always_fails(job: tuple[Path, tuple]) -> object:
     """Every attempt records a real episode and raises half a second into it."""
-    marker, (task, seed, path, config) = job
+    marker, (task, seed, path, config, disturb) = job
     marker.touch()
     partial_path(path).unlink(missing_ok=True)  # as record_job does on a retry
 
@@ -44,5 +44,5 @@ def always_fails(job: tuple[Path, tuple]) -> object:
         if t > 0.5:
             raise RuntimeError("fails by design")
 
-    with Episode(task, seed, config) as episode:
+    with Episode(task, seed, config, disturb=disturb) as episode:
         return record_episode(episode, path, on_sample=fail)

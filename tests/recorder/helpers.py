@@ -19,11 +19,15 @@ SHORT = TeleopConfig(max_duration=2.5, camera=CameraConfig(width=64, height=48))
 
 
 def record_short(
-    path: Path, task: str = "pump_bottle", seed: int = 0, config: TeleopConfig = SHORT
+    path: Path,
+    task: str = "pump_bottle",
+    seed: int = 0,
+    config: TeleopConfig = SHORT,
+    disturb: tuple = (),
 ) -> list[Sample]:
     """Record an episode cut at ``config.max_duration``; returns the samples it wrote."""
     samples: list[Sample] = []
-    with Episode(task, seed, config) as episode:
+    with Episode(task, seed, config, disturb=disturb) as episode:
         original = episode.samples
 
         def keep(**kwargs):

@@ -11,6 +11,7 @@ from recorder.ros2_types import MSGDEFS, SPEC_BY_TOPIC, Ros2Type
 from recorder.sample_encoder import SampleEncoder
 from teleop.command_source import SharedControlState
 from teleop.config import CameraConfig, TeleopConfig
+from teleop.disturbance.state import DisturbanceState
 from teleop.sample import Sample
 from teleop.session import Episode
 
@@ -52,6 +53,9 @@ def test_policy_and_shared_control_samples_encode_as_the_dynamic_serialiser(
         replace(samples[-1], leader=None, images=None),  # a policy drives, no cameras
         replace(samples[-1], shared=shared, q_des=list(samples[-1].q_des)),  # list: any sequence
         replace(samples[-1], tau=np.full(9, np.nan)),  # NaN packs as the serialiser packs it
+        replace(  # a disturbed demonstration
+            samples[-1], disturbance=DisturbanceState(rng.normal(size=3), rng.normal(size=7))
+        ),
     ]
     encoder = SampleEncoder()
     for sample in cases:

@@ -1,0 +1,1 @@
+"""Disturbed demonstrations: seeded, bounded offsets between the leader and the follower."""
