@@ -123,12 +123,13 @@ class Skip:
 
 def _plan(
     files: list[Path], known: set[str], include_incomplete: bool
-) -> tuple[list[Path], list[Skip], set[Path]]:
-    """The files to add, the files left out and why, and which of those to add are disturbed
-    demonstrations."""
+) -> tuple[list[Path], list[Skip], set[Path], bool]:
+    """The files to add, the files left out and why, which of those to add are disturbed
+    demonstrations, and whether any is a policy rollout (shared control or shadow labels)."""
     chosen: list[Path] = []
     skips: list[Skip] = []
     disturbed: set[Path] = set()
+    shared = False
     for path in files:
         try:
             ep = read_episode(path, images=False)
@@ -152,7 +153,8 @@ def _plan(
         chosen.append(path)
         if ep.header is not None and ep.header.disturbance:
             disturbed.add(path)
-    return chosen, skips, disturbed
+        shared = shared or ep.policy_command is not None or ep.label is not None
+    return chosen, skips, disturbed, shared
 
 
 def _nothing_to_export(inputs: list[str | Path], skips: list[Skip]) -> VtbError:
@@ -202,7 +204,8 @@ def export(
             log(f"skip {line}")
 
     files = episode_files(inputs)
-    chosen, skips, disturbed = _plan(files, {e.episode_id for e in existing}, include_incomplete)
+    known = {e.episode_id for e in existing}
+    chosen, skips, disturbed, shared = _plan(files, known, include_incomplete)
     if existing and disturbed and not _has_feature(root, DISTURBANCE):
         first = sorted(disturbed)[0]
         raise ConfigError(
@@ -230,6 +233,7 @@ def export(
             state_with_force=state_with_force,
             progress=progress,
             disturbed=bool(disturbed),
+            shared=shared,
         )
     return report
 
@@ -247,6 +251,7 @@ def _write(
     state_with_force: bool,
     progress: bool,
     disturbed: bool = False,
+    shared: bool = False,
 ) -> None:
     """Build the dataset in a work folder beside ``root`` and move it into place."""
     from lerobot.configs.video import RGBEncoderConfig
@@ -269,7 +274,7 @@ def _write(
                 lerobot_features(
                     *size,
                     state_names,
-                    shared=first.policy_command is not None,
+                    shared=shared,
                     disturbed=disturbed,
                 ),
                 root=tmp,

@@ -113,8 +113,9 @@ class EpisodeFrames:
 
 def episode_frames(episode: RecordedEpisode) -> EpisodeFrames:
     """Map a recording onto the features. State = measured arm joints + gripper opening (the
-    mean finger position); action = desired joints + commanded gripper opening; the
-    environment state is the visible object position plus seeded perception noise."""
+    mean finger position); action = desired joints + commanded gripper opening (in a rollout
+    labelled in shadow, the operator's label); the environment state is the visible object
+    position plus seeded perception noise."""
     n = len(episode)
     header = episode.header
     if header is None:
@@ -138,6 +139,12 @@ def episode_frames(episode: RecordedEpisode) -> EpisodeFrames:
     if episode.policy_command is not None and episode.intervening is not None:
         values[POLICY_COMMAND] = episode.policy_command.astype(f32)
         values[INTERVENING] = episode.intervening.reshape(-1, 1).astype(f32)
+    if episode.label is not None:
+        # Labelled in shadow: the action is the operator's command; the policy's, which the
+        # follower tracked, is kept beside it.
+        values[POLICY_COMMAND] = values[ACTION]
+        values[ACTION] = episode.label.astype(f32)
+        values[INTERVENING] = np.zeros((n, 1), f32)
     if episode.disturbance is not None:
         values[DISTURBANCE] = episode.disturbance.astype(f32)
     return EpisodeFrames(values, header.instruction)

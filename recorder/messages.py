@@ -107,6 +107,8 @@ def sample_messages(
             (Topic.DISTURBANCE, {"header": _header(t), "vector": {"x": x, "y": y, "z": z}}),
             (Topic.DISTURBANCE_JOINTS, _joints(t, ARM_NAMES, sample.disturbance.joints)),
         ]
+    if sample.label is not None:
+        out.append((Topic.OPERATOR_LABEL, _joints(t, COMMAND_NAMES, sample.label)))
     out.append((Topic.PROGRESS, progress_payload(sample)))
     return out
 

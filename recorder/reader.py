@@ -260,6 +260,9 @@ def read_episode(path: str | Path, *, images: bool = True) -> RecordedEpisode:
             [list(m.position) for m in rows(Topic.DISTURBANCE_JOINTS)],
             7,
         )
+    if by_topic.get(Topic.OPERATOR_LABEL.value):  # shadow labels only
+        labels = [list(m.position) for m in rows(Topic.OPERATOR_LABEL)]
+        fields["label"] = _array(path, Topic.OPERATOR_LABEL, labels, 8)
     cameras: dict[str, list[bytes]] = {}
     if images:
         for topic, name in ((Topic.LEFT_IMAGE, "left"), (Topic.WRIST_IMAGE, "wrist")):

@@ -78,6 +78,9 @@ class RecordedEpisode:
     follower tracked ``q_des + disturbance_joints``. None when not disturbed."""
     disturbance_joints: np.ndarray | None = None
     """(N, 7) rad, the joint offset the follower added to ``q_des``."""
+    label: np.ndarray | None = None
+    """(N, 8) the shadow operator's desired command (7 arm joints rad, gripper m) while a
+    policy drove (``q_des`` holds the policy's); None otherwise."""
     images: dict[str, list[bytes]] = field(default_factory=dict)
     """JPEG bytes per camera (``left``, ``wrist``), one per sample."""
     events: list[RecordedEvent] = field(default_factory=list)

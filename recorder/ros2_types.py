@@ -128,6 +128,7 @@ class Topic(StrEnum):
     POLICY_COMMAND = "/policy/command"
     OPERATOR_CORRECTION = "/operator/correction"
     EVENTS = "/follower/events"
+    OPERATOR_LABEL = "/operator/label"
     DISTURBANCE = "/disturbance"
     DISTURBANCE_JOINTS = "/disturbance/joints"
     ROBOT_DESCRIPTION = "/robot_description"
@@ -146,6 +147,9 @@ class TopicSpec:
     """Every sample must carry it (the leader topics are absent when a policy drives)."""
     per_sample: bool = True
     """Written at every 30 Hz sample (events are written when they happen)."""
+    lazy: bool = False
+    """Its channel is registered with its first message, so files without it stay byte for
+    byte as they were before the topic existed."""
     latched: bool = False
     """Written once, when recording starts (the robot description, the static transforms)."""
 
@@ -167,8 +171,9 @@ TOPICS: tuple[TopicSpec, ...] = (
     TopicSpec(Topic.POLICY_COMMAND, Ros2Type.JOINT_STATE, False),
     TopicSpec(Topic.OPERATOR_CORRECTION, Ros2Type.JOINT_STATE, False),
     TopicSpec(Topic.EVENTS, EVENT_SCHEMA_NAME, False, per_sample=False),
-    TopicSpec(Topic.DISTURBANCE, Ros2Type.VECTOR3_STAMPED, False),
-    TopicSpec(Topic.DISTURBANCE_JOINTS, Ros2Type.JOINT_STATE, False),
+    TopicSpec(Topic.DISTURBANCE, Ros2Type.VECTOR3_STAMPED, False, lazy=True),
+    TopicSpec(Topic.DISTURBANCE_JOINTS, Ros2Type.JOINT_STATE, False, lazy=True),
+    TopicSpec(Topic.OPERATOR_LABEL, Ros2Type.JOINT_STATE, False, lazy=True),
     TopicSpec(Topic.ROBOT_DESCRIPTION, Ros2Type.STRING, False, per_sample=False, latched=True),
     TopicSpec(Topic.TF_STATIC, Ros2Type.TF_MESSAGE, False, per_sample=False, latched=True),
     TopicSpec(Topic.TF, Ros2Type.TF_MESSAGE, False),

@@ -69,5 +69,7 @@ class SampleEncoder:
                 (Topic.DISTURBANCE, self._vector.encode(t, sample.disturbance.offset)),
                 (Topic.DISTURBANCE_JOINTS, self._arm.encode(t, sample.disturbance.joints)),
             ]
+        if sample.label is not None:
+            out.append((Topic.OPERATOR_LABEL, self._command.encode(t, sample.label)))
         out.append((Topic.PROGRESS, progress_payload(sample)))
         return out

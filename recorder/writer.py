@@ -34,9 +34,11 @@ from recorder.ros2_types import (
     JSON_SCHEMA_NAME,
     MSGDEFS,
     PROGRESS_JSON_SCHEMA,
+    SPEC_BY_TOPIC,
     TOPICS,
     Ros2Type,
     Topic,
+    TopicSpec,
 )
 from recorder.sample_encoder import SampleEncoder
 from recorder.scene_frames import SceneFrames, Transform
@@ -97,28 +99,31 @@ class EpisodeWriter:
         self._channels: dict[Topic, int] = {}
         self._encoders: dict[Topic, Any] = {}
         self._sample_encoder = SampleEncoder()  # per-sample CDR, without the dynamic serialiser
-        schema_ids: dict[str, int] = {}
+        self._schema_ids: dict[str, int] = {}
         for spec in TOPICS:
             if scene is None and spec.topic in SCENE_TOPICS:
                 continue
-            if not header.disturbance and spec.topic in DISTURBANCE_TOPICS:
-                continue  # undisturbed files stay byte for byte as they were
-            if spec.schema not in schema_ids:
-                schema_ids[spec.schema] = self._register_schema(spec.schema)
-            ros = spec.schema in set(Ros2Type)
-            self._channels[spec.topic] = self._mcap.register_channel(
-                topic=spec.topic.value,
-                message_encoding=MessageEncoding.CDR if ros else MessageEncoding.JSON,
-                schema_id=schema_ids[spec.schema],
-                metadata={"spec": header.disturbance} if spec.topic in DISTURBANCE_TOPICS else {},
-            )
-            if ros:
-                self._encoders[spec.topic] = self._encoder(spec.schema)
+            if not spec.lazy:  # lazy ones with their first message (see TopicSpec.lazy)
+                self._register(spec)
         self._mcap.add_metadata(START_RECORD, header.to_record())
         self._scene = scene
         if scene is not None:
             self._start_scene(scene)
         self._mcap.flush()
+
+    def _register(self, spec: TopicSpec) -> None:
+        if spec.schema not in self._schema_ids:
+            self._schema_ids[spec.schema] = self._register_schema(spec.schema)
+        ros = spec.schema in set(Ros2Type)
+        disturbed = spec.topic in DISTURBANCE_TOPICS
+        self._channels[spec.topic] = self._mcap.register_channel(
+            topic=spec.topic.value,
+            message_encoding=MessageEncoding.CDR if ros else MessageEncoding.JSON,
+            schema_id=self._schema_ids[spec.schema],
+            metadata={"spec": self.header.disturbance} if disturbed else {},
+        )
+        if ros:
+            self._encoders[spec.topic] = self._encoder(spec.schema)
 
     def _start_scene(self, scene: SceneFrames) -> None:
         """The latched topics at the start, and the per-sample encoders."""
@@ -177,6 +182,8 @@ class EpisodeWriter:
 
     def _add(self, topic: Topic, payload: Any, log_time: int) -> None:
         """``payload``: bytes as they are (JSON, or CDR already), or a dict to serialise."""
+        if topic not in self._channels:
+            self._register(SPEC_BY_TOPIC[topic.value])
         data = payload if isinstance(payload, bytes) else self._encoders[topic](payload)
         self.bytes_written += len(data)
         self._mcap.add_message(

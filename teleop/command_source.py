@@ -95,3 +95,8 @@ class CommandSource(ABC):
     def shared_state(self) -> SharedControlState | None:
         """Policy command and operator correction where a policy and an operator share control."""
         return None
+
+    def label(self) -> np.ndarray | None:
+        """(8,) the operator's desired arm joints, rad, and gripper, m, where an operator
+        labels a policy's rollout in shadow (:mod:`teleop.operator.shadow`)."""
+        return None

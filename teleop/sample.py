@@ -60,6 +60,9 @@ class Sample:
     """Policy command and operator correction under shared control; None otherwise."""
     disturbance: DisturbanceState | None = None
     """What was injected between the command and the follower; None when not disturbed."""
+    label: np.ndarray | None = None
+    """(8,) the shadow operator's desired arm joints, rad, and gripper, m, while a policy
+    drives (``q_des`` is then the policy's command); None otherwise."""
 
 
 @dataclass(frozen=True)

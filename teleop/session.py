@@ -143,6 +143,7 @@ class Episode:
             images=self.cameras.render(f.data) if self.cameras is not None else None,
             shared=self.source.shared_state(),
             disturbance=self.disturbance.state() if self.disturbance is not None else None,
+            label=self.source.label(),
         )
 
     def samples(

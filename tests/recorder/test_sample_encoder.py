@@ -56,6 +56,7 @@ def test_policy_and_shared_control_samples_encode_as_the_dynamic_serialiser(
         replace(  # a disturbed demonstration
             samples[-1], disturbance=DisturbanceState(rng.normal(size=3), rng.normal(size=7))
         ),
+        replace(samples[-1], leader=None, label=rng.normal(size=8)),  # labelled in shadow
     ]
     encoder = SampleEncoder()
     for sample in cases:
