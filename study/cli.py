@@ -21,6 +21,7 @@ from core.partial import partial_path
 from dataset.backbones.registry import make_backbone
 from study import corrections_cli, train_cli
 from study.eval_result import write_partial_results, write_results
+from study.recipes import cli as recipes_cli
 from study.study_config import CHUNK_FORCE_METHOD, METHODS, TRIAL_LIMIT, StudyConfig
 from teleop.tasks.registry import TASKS
 
@@ -155,6 +156,7 @@ def _cmd_benchmark(args: argparse.Namespace) -> int:
 def register(sub: argparse._SubParsersAction) -> None:
     corrections_cli.register(sub)  # record-policy, dagger
     train_cli.register(sub)  # train-backbone, train-privileged-adapter, train-refiner
+    recipes_cli.register(sub)  # recipe
     p = sub.add_parser(
         "eval",
         help="closed-loop trials of a backbone (with --adapter: VT-Bridge) on the "

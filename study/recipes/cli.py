@@ -1,0 +1,68 @@
+"""``vtb recipe``: one collection recipe on one task, through the study's pipeline."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from core.errors import require_output
+from study.recipes.recipe import RESULTS, DemoRecipe
+from study.study_config import StudyConfig
+from teleop.disturbance.spec import allowed
+from teleop.tasks.registry import TASKS
+
+RECIPE_METHODS = ("backbone", "vt-bridge", "vla-touch-refiner")
+"""The methods of the recipes' table."""
+
+
+def _cmd_recipe(args: argparse.Namespace) -> int:
+    task = TASKS.create(args.task).name
+    recipe = DemoRecipe.parse(args.demos, args.disturb)  # refuses a bad SPEC or count
+    require_output("--out", args.out, may_exist=True, folder=True)
+    study = StudyConfig(
+        tasks=(task,),
+        demos=recipe.demos,
+        trials=args.trials,
+        workers=args.workers,
+        methods=tuple(args.methods),
+    )
+    from dataset.torch_threads import use_torch_threads
+    from study.recipes.demo_recipe import run_demo_recipe
+
+    use_torch_threads()
+    for path in run_demo_recipe(recipe, task, Path(args.out), study):
+        print(f"wrote {path}")
+    return 0
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    defaults = StudyConfig()
+    p = sub.add_parser(
+        "recipe",
+        help="a collection recipe (N demonstrations, plain or disturbed) through the study: "
+        "record, export, train, evaluate (resumes)",
+        description="Demonstrations are recorded once into OUT/pool/KIND/TASK (seeds 1000 on; "
+        "N = 25, 50, 100, 200 share their first episodes), the first N are linked into "
+        f"OUT/RECIPE/TASK/demos and the study runs there; OUT/{RESULTS}/TASK/RECIPE_METHOD.json "
+        "holds each method's entry with the recipe's name and operator cost, for vtb report. "
+        "Every stage is skipped when its output is there.",
+    )
+    p.add_argument("--task", required=True, help=f"one of: {', '.join(TASKS.names())}")
+    p.add_argument("--demos", type=int, default=defaults.demos, help="demonstrations (default 50)")
+    p.add_argument(
+        "--disturb",
+        metavar="SPEC[,SPEC...]",
+        help=f"disturbed demonstrations, as vtb record --disturb: {allowed()}",
+    )
+    p.add_argument("--out", required=True, help="recipes folder (resumed if it exists)")
+    p.add_argument("--trials", type=int, default=defaults.trials)
+    p.add_argument("--workers", type=int, default=defaults.workers)
+    p.add_argument(
+        "--methods",
+        nargs="+",
+        default=list(RECIPE_METHODS),
+        choices=RECIPE_METHODS,
+        metavar="METHOD",
+        help=f"of: {', '.join(RECIPE_METHODS)} (default all)",
+    )
+    p.set_defaults(func=_cmd_recipe)

@@ -1,0 +1,111 @@
+"""A demonstration recipe run through the study's pipeline: N plain or disturbed demonstrations.
+
+``vtb recipe --task T --demos N [--disturb SPEC] --out DIR`` records the recipe's demonstrations
+once into a pool (``DIR/pool/<kind>/<task>/``, seeds 1000 on, as the study's demonstrations:
+N = 25, 50, 100, 200 share their first episodes), links the first N into the recipe's own
+study folder (``DIR/<recipe>/<task>/demos``) and runs the study there (export, backbone,
+residuals, the methods' training, evaluation on the shared unseen seeds). Each method's entry,
+with the recipe's name and its operator cost, goes to ``DIR/results/<task>/<recipe>_<method>.json``.
+Every stage is skipped when its output is there, so an interrupted recipe resumes.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+from collections.abc import Callable
+from pathlib import Path
+
+from core.errors import ConfigError, InputFileError
+from core.run.atomic_file import write_json_atomic
+from recorder.record import episode_id, episode_seed, record_many
+from study.recipes.cost import RecipeCost, recording_cost
+from study.recipes.recipe import RESULTS, DemoRecipe
+from study.study_config import DEMO_SEED, StudyConfig
+from teleop.config import TeleopConfig
+
+
+def _link(source: Path, target: Path) -> None:
+    """A hard link (same disk), else a copy: the recipe's folder stands without the pool."""
+    if target.exists():
+        return
+    try:
+        os.link(source, target)
+    except OSError:
+        shutil.copy2(source, target)
+
+
+def demo_files(recipe: DemoRecipe, task: str, pool: Path) -> list[Path]:
+    """The recipe's demonstrations in the pool, in seed order (recorded or not yet)."""
+    return [
+        pool / f"{episode_id(task, episode_seed(DEMO_SEED, i))}.mcap" for i in range(recipe.demos)
+    ]
+
+
+def run_demo_recipe(
+    recipe: DemoRecipe,
+    task: str,
+    out: Path,
+    study: StudyConfig,
+    *,
+    log: Callable[[str], None] = print,
+) -> list[Path]:
+    """Run (or resume) one recipe on one task; returns the result files written."""
+    from study.benchmark import run_study  # torch and lerobot load here, after the checks
+
+    if study.tasks != (task,):
+        raise ConfigError(f"a recipe runs one task at a time, got {', '.join(study.tasks)}")
+    pool = out / "pool" / recipe.kind / task
+    wanted = demo_files(recipe, task, pool)
+    missing = sum(not p.exists() for p in wanted)
+    if missing:
+        log(f"[{recipe.name}] recording {missing} of {recipe.demos} demonstrations into {pool}")
+        for partial in pool.glob("*.mcap.partial"):
+            partial.unlink()  # an interrupted recording of ours: recorded again
+        record_many(
+            task,
+            recipe.demos,
+            pool,
+            DEMO_SEED,
+            study.workers,
+            TeleopConfig(),
+            lambda s: None,
+            lambda dt: None,
+            skip_finished=True,
+            disturb=recipe.disturb,
+        )
+    cell = out / recipe.name
+    demos = cell / task / "demos"
+    demos.mkdir(parents=True, exist_ok=True)
+    for source in wanted:
+        _link(source, demos / source.name)
+    cost = recording_cost(wanted)
+    run_study(cell, study, log=log)
+    written = []
+    for method in study.methods:
+        source = cell / task / f"eval_{method}.json"
+        if not source.exists():
+            continue
+        written.append(write_entry(source, out / RESULTS / task, recipe.name, cost))
+    return written
+
+
+def write_entry(source: Path, folder: Path, recipe: str, cost: RecipeCost) -> Path:
+    """The study's entry in ``source`` with its recipe and cost, into ``folder``; trial files
+    are stored relative to the new file's folder."""
+    try:
+        (entry,) = json.loads(source.read_text())
+    except (OSError, ValueError) as exc:
+        raise InputFileError(source, f"not one evaluation entry ({exc})") from None
+    folder.mkdir(parents=True, exist_ok=True)
+    for outcome in entry.get("outcomes", []):
+        trial = Path(outcome["file"])
+        if not trial.is_absolute():
+            trial = source.parent / trial
+        outcome["file"] = os.path.relpath(trial, folder)
+    entry["recipe"] = recipe
+    entry["cost"] = cost.to_dict()
+    target = folder / f"{recipe}_{entry['method']}.json"
+    write_json_atomic(target, [entry])
+    return target

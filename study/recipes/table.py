@@ -1,0 +1,96 @@
+"""The recipes' table: recipe x method x task, with paired tests and operator cost.
+
+Each cell is strict success k/n with its Wilson 95% interval, loose success, and the exact
+McNemar test on the seeds it shares with the same method at the baseline recipe (50 plain
+demonstrations). The cost table gives each recipe's operator time per task and its strict
+success per operator-hour.
+"""
+
+from __future__ import annotations
+
+from study.recipes.cost import RecipeCost
+from study.stats import mcnemar_exact, wilson_interval
+
+BASELINE_RECIPE = "demos-50"
+"""What every recipe is paired against: the study's 50 plain demonstrations."""
+TASK_ORDER = ("pump_bottle", "insert_plug", "flip_rocker_switch", "clean_whiteboard")
+
+
+def _rate(k: int, n: int) -> str:
+    ci = wilson_interval(k, n)
+    return f"{k}/{n} ({100 * ci.low:.0f}-{100 * ci.high:.0f})"
+
+
+def _paired(entry: dict, base: dict | None) -> str:
+    if base is None or entry is base:
+        return ""
+    mine = {o["seed"]: bool(o["strict"]) for o in entry.get("outcomes", [])}
+    theirs = {o["seed"]: bool(o["strict"]) for o in base.get("outcomes", [])}
+    shared = sorted(set(mine) & set(theirs))
+    if not shared:
+        return ", no shared seeds"
+    only_mine = sum(mine[s] and not theirs[s] for s in shared)
+    only_base = sum(theirs[s] and not mine[s] for s in shared)
+    p = mcnemar_exact(only_mine, only_base)
+    return f", {only_mine}/{only_base}, p={p:.2g}"
+
+
+def render_recipes(entries: list[dict], baseline: str = BASELINE_RECIPE) -> str:
+    """Markdown tables of the entries that name a ``recipe``."""
+    rows = [e for e in entries if e.get("recipe")]
+    tasks = [t for t in TASK_ORDER if any(e["task"] == t for e in rows)]
+    recipes = sorted({e["recipe"] for e in rows}, key=lambda r: (r != baseline, r))
+    methods = sorted({e["method"] for e in rows})
+    by = {(e["recipe"], e["method"], e["task"]): e for e in rows}
+    head = "| recipe | method | " + " | ".join(tasks) + " |"
+    out = [
+        "### Strict success by recipe",
+        "",
+        "k/n (Wilson 95%, %), loose k/n; then the seeds only this cell won / only the same "
+        f"method at `{baseline}` won, and the exact McNemar p.",
+        "",
+        head,
+        "|" + " --- |" * (len(tasks) + 2),
+    ]
+    for recipe in recipes:
+        for method in methods:
+            cells = []
+            for task in tasks:
+                e = by.get((recipe, method, task))
+                if e is None:
+                    cells.append("-")
+                    continue
+                base = by.get((baseline, method, task))
+                cells.append(
+                    f"{_rate(e['n_strict'], e['trials'])}, loose {e['n_loose']}/{e['trials']}"
+                    + _paired(e, base)
+                )
+            if any(c != "-" for c in cells):
+                out.append(f"| {recipe} | {method} | " + " | ".join(cells) + " |")
+    out += [
+        "",
+        "### Operator cost by recipe",
+        "",
+        "Seconds of the operator's time behind each recipe's training data, the "
+        "demonstrations thrown away (no strict success), and the best strict success rate "
+        "of any method per operator-hour.",
+        "",
+        "| recipe | task | demo s | labelling s | intervention s | thrown away | operator h "
+        "| best strict % | % per operator-h |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for recipe in recipes:
+        for task in tasks:
+            cells = [e for (r, _, t), e in by.items() if r == recipe and t == task]
+            costed = [e for e in cells if "cost" in e]
+            if not costed:
+                continue
+            cost = RecipeCost.from_dict(costed[0]["cost"])
+            best = max(100 * e["n_strict"] / e["trials"] for e in cells if e["trials"])
+            per_hour = best / cost.operator_hours if cost.operator_hours else float("nan")
+            out.append(
+                f"| {recipe} | {task} | {cost.demo_seconds:.0f} | {cost.labelling_seconds:.0f} "
+                f"| {cost.intervention_seconds:.0f} | {cost.thrown_away} "
+                f"| {cost.operator_hours:.2f} | {best:.0f} | {per_hour:.0f} |"
+            )
+    return "\n".join(out) + "\n"

@@ -1,0 +1,62 @@
+"""Demonstration recipes through the study at a toy scale: pools shared, results, resume."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from core.errors import ConfigError
+from study.recipes.demo_recipe import run_demo_recipe
+from study.recipes.recipe import DemoRecipe
+from study.study_config import StudyConfig
+
+TASK = "flip_rocker_switch"
+
+
+def _study(demos: int) -> StudyConfig:
+    return StudyConfig(
+        tasks=(TASK,),
+        demos=demos,
+        trials=1,
+        backbone_steps=2,
+        adapter_steps=2,
+        refiner_steps=2,
+        workers=1,
+        trial_limit=1.0,
+        methods=("backbone", "vt-bridge"),
+    )
+
+
+def test_recipes_share_their_pool_write_costed_entries_and_resume(tmp_path: Path) -> None:
+    lines: list[str] = []
+    small = DemoRecipe(2)
+    written = run_demo_recipe(small, TASK, tmp_path, _study(2), log=lines.append)
+    assert [p.name for p in written] == ["demos-2_backbone.json", "demos-2_vt-bridge.json"]
+    (entry,) = json.loads(written[1].read_text())
+    assert entry["recipe"] == "demos-2" and entry["method"] == "vt-bridge"
+    assert entry["cost"]["episodes"] == 2 and entry["cost"]["demo_seconds"] > 0
+    trial = written[1].parent / entry["outcomes"][0]["file"]
+    assert not Path(entry["outcomes"][0]["file"]).is_absolute() and trial.is_file()
+    # A larger recipe reuses the pool's first episodes and records only the new one.
+    pool = tmp_path / "pool/plain" / TASK
+    first = {p.name: p.stat().st_mtime_ns for p in pool.glob("*.mcap")}
+    lines.clear()
+    run_demo_recipe(DemoRecipe(3), TASK, tmp_path, _study(3), log=lines.append)
+    assert any("recording 1 of 3" in line for line in lines)
+    assert all(pool.joinpath(n).stat().st_mtime_ns == t for n, t in first.items())
+    # Run again: everything is there, nothing is recorded or trained again.
+    lines.clear()
+    again = run_demo_recipe(small, TASK, tmp_path, _study(2), log=lines.append)
+    assert again == written and not any("recording" in line or "training" in line for line in lines)
+    assert json.loads(written[1].read_text()) == [entry]
+
+
+def test_a_disturbed_recipe_has_its_own_pool_and_name() -> None:
+    recipe = DemoRecipe.parse(50, "approach:0.0075,press:0.3")
+    assert recipe.name == "disturb-approach0.0075+press0.3-50"
+    assert recipe.kind == "disturb-approach0.0075+press0.3"
+    assert DemoRecipe.parse(25, None).name == "demos-25"
+    with pytest.raises(ConfigError, match="at least 2"):
+        DemoRecipe(1)

@@ -1,0 +1,59 @@
+"""The recipes' table on synthetic results: cells, paired tests and the cost columns."""
+
+from __future__ import annotations
+
+import pytest
+
+from study.recipes.cost import RecipeCost
+from study.recipes.table import render_recipes
+from study.stats import mcnemar_exact
+
+
+def _entry(recipe: str, method: str, wins: list[bool], cost: RecipeCost) -> dict:
+    outcomes = [
+        {"seed": 100000 + i, "strict": w, "loose": True, "duration": 1.0, "file": f"t{i}.mcap"}
+        for i, w in enumerate(wins)
+    ]
+    return {
+        "task": "insert_plug",
+        "method": method,
+        "trials": len(wins),
+        "n_strict": sum(wins),
+        "n_loose": len(wins),
+        "outcomes": outcomes,
+        "recipe": recipe,
+        "cost": cost.to_dict(),
+    }
+
+
+def test_cells_pair_each_recipe_with_the_same_method_at_the_baseline() -> None:
+    plain = RecipeCost(demo_seconds=600.0, episodes=50, thrown_away=2)
+    more = RecipeCost(demo_seconds=2400.0, episodes=200, thrown_away=5)
+    base = [True] * 5 + [False] * 15
+    better = [True] * 14 + [False] * 6  # wins 9 seeds the baseline lost, loses none
+    text = render_recipes(
+        [
+            _entry("demos-50", "vt-bridge", base, plain),
+            _entry("demos-200", "vt-bridge", better, more),
+            _entry("demos-50", "backbone", better, plain),
+        ]
+    )
+    row = next(line for line in text.splitlines() if line.startswith("| demos-200 | vt-bridge"))
+    assert "14/20" in row and "9/0" in row and f"p={mcnemar_exact(9, 0):.2g}" in row
+    plain_row = next(line for line in text.splitlines() if line.startswith("| demos-50 | vt-b"))
+    assert "5/20" in plain_row and "p=" not in plain_row  # the baseline is not paired with itself
+    cost_row = next(line for line in text.splitlines() if line.startswith("| demos-200 | insert"))
+    cells = [c.strip() for c in cost_row.strip("|").split("|")]
+    assert cells[2:6] == ["2400", "0", "0", "5"]
+    assert float(cells[6]) == pytest.approx(2400 / 3600, abs=0.005)
+    assert float(cells[7]) == 70  # the best method's strict rate
+    assert float(cells[8]) == pytest.approx(70 / (2400 / 3600), abs=0.5)
+    # The baseline's best is the backbone's 14/20 over 600 s.
+    base_cost = next(line for line in text.splitlines() if line.startswith("| demos-50 | insert"))
+    assert base_cost.split("|")[-2].strip() == f"{70 / (600 / 3600):.0f}"
+
+
+def test_entries_without_a_recipe_are_left_out() -> None:
+    entry = _entry("demos-50", "backbone", [True], RecipeCost(demo_seconds=10.0))
+    del entry["recipe"]
+    assert "| demos-50" not in render_recipes([entry])
