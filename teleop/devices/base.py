@@ -82,6 +82,7 @@ class InputDevice(ABC):
     def feedback(self, force_fraction: float, click: bool) -> None:
         """Render the reflected force where the device can: ``force_fraction`` 0..1 of full
         scale; ``click`` True once when the latch or pump head gives way. Default: nothing."""
+        return None
 
     @property
     def exhausted(self) -> bool:

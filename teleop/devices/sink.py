@@ -33,3 +33,4 @@ class EpisodeSink(ABC):
 
     def interrupt(self, episode: Episode) -> None:
         """Ctrl-C: keep what was recorded as it is. Default: nothing."""
+        return None
