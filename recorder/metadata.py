@@ -59,6 +59,9 @@ class EpisodeHeader:
     policy: dict[str, str] = field(default_factory=dict)
     """The policy that drove (``backbone``: its id, ``adapter``: the run folder or empty,
     ``correct``: "true" when the operator could intervene); empty for teleoperation."""
+    operator: dict[str, str] = field(default_factory=dict)
+    """A person at the leader: ``device`` (keyboard, gamepad, ...) and ``mapping`` (JSON of
+    what each input did); empty for the scripted operator."""
 
     def to_record(self) -> dict[str, str]:
         out = {k: v if isinstance(v, str) else json.dumps(v) for k, v in asdict(self).items()}
@@ -66,6 +69,8 @@ class EpisodeHeader:
         out["start_time_ns"] = str(self.start_time_ns)
         if not self.policy:
             del out["policy"]  # teleoperation records stay as they were
+        if not self.operator:
+            del out["operator"]
         return out
 
     @staticmethod
@@ -82,6 +87,7 @@ class EpisodeHeader:
             source=data.get("source", "teleop"),
             start_time_ns=int(data.get("start_time_ns", "0")),
             policy=json.loads(data.get("policy", "{}")),
+            operator=json.loads(data.get("operator", "{}")),
         )
 
 

@@ -10,6 +10,7 @@ import numpy as np
 from recorder.mcap_records import read_contents
 from recorder.reader import read_episode
 from recorder.ros2_types import SPEC_BY_TOPIC
+from teleop.devices.replay import DEVICE_TOPIC
 from teleop.errors import InputFileError
 
 
@@ -34,7 +35,8 @@ class VerifyRow:
         per_sample = [
             n
             for t, n in self.samples.items()
-            if SPEC_BY_TOPIC.get(t, None) is None or SPEC_BY_TOPIC[t].per_sample
+            if t != DEVICE_TOPIC  # a person's input: at its own 100 Hz
+            and (SPEC_BY_TOPIC.get(t, None) is None or SPEC_BY_TOPIC[t].per_sample)
         ]
         low, high = (min(per_sample), max(per_sample)) if per_sample else (0, 0)
         counts = f"{low}" if low == high else f"{low}-{high}"

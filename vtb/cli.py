@@ -14,6 +14,7 @@ from study import cli as study_cli
 from teleop import cli as teleop_cli
 from teleop.errors import Interrupted, VtbError, os_error_text
 from viewer import cli as viewer_cli
+from viewer import person_cli
 from vtb import demo
 
 
@@ -26,6 +27,7 @@ def build_parser() -> argparse.ArgumentParser:
     teleop_cli.register(sub)
     recorder_cli.register(sub)
     viewer_cli.register(sub)
+    person_cli.extend_teleop(sub.choices["teleop"])
     dataset_cli.register(sub)
     adapter_cli.register(sub)
     study_cli.register(sub)

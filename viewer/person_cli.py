@@ -1,0 +1,181 @@
+"""``vtb teleop --device DEVICE``: a person drives the leader, recorded and viewed live.
+
+The flags join ``vtb teleop`` (teleop's own parser); the command lives here, above the
+recorder and the viewer it wires to teleop's session through callbacks.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Callable
+from pathlib import Path
+
+from teleop.devices.keymap import key_map_text
+from teleop.devices.open_device import SPEC_HELP, DeviceKind, DeviceSpec
+from teleop.errors import ConfigError, OutputExistsError, require_positive, require_seed
+from teleop.tasks.registry import TASKS
+
+# Rerun, MCAP, MuJoCo and the device libraries load inside the command, after the flags are
+# checked: building the parser imports none of them.
+
+GAMEPAD_HELP = (
+    "gamepad (mapping files in teleop/devices/mappings/; --calibrate prints what each axis and "
+    "button does): left stick moves the hand in x/y, right stick up/down moves it in z and "
+    "left/right twists it, the right trigger grips; A/cross keeps, B/circle discards, "
+    "Start/Options stops; LB/RB move up/down."
+)
+
+
+def _require_folder(flag: str, path: Path) -> None:
+    for p in (path, *path.parents):
+        if p.exists():
+            if not p.is_dir():
+                raise ConfigError(f"{flag} {path}: {p} is a file, not a folder")
+            return
+
+
+def _cmd_person(args: argparse.Namespace) -> int:
+    spec = DeviceSpec.parse(args.device)
+    TASKS.require(args.task)
+    require_seed("--seed", args.seed)
+    require_positive("--episodes", args.episodes)
+    require_positive("--max-duration", args.max_duration)
+    out = Path(args.record) if args.record else None
+    if out is not None:
+        _require_folder("--record", out)
+    if args.calibrate:
+        if spec.kind is not DeviceKind.GAMEPAD:
+            raise ConfigError("--calibrate is for --device gamepad")
+        from teleop.devices.gamepad import calibrate
+
+        calibrate()
+        return 0
+    from teleop.cli import describe, parse_size
+    from teleop.config import CameraConfig, TeleopConfig
+
+    width, height = parse_size(args.camera_size)
+    config = TeleopConfig(
+        camera=CameraConfig(width=width, height=height), max_duration=args.max_duration
+    )
+    device = spec.open()  # a missing library or device: one line, before any work
+    task, seed = args.task, args.seed
+    recorded = getattr(device, "recorded", None)
+    if recorded is not None and recorded.seed is not None:
+        task, seed = recorded.task or task, recorded.seed  # a replay drives its own episode
+    if out is not None:
+        from recorder.record import episode_id
+        from recorder.writer import LeftoverPartialError, partial_path
+
+        first = out / f"{episode_id(task, seed)}.mcap"
+        if first.exists():
+            device.close()
+            raise OutputExistsError(first)
+        if partial_path(first).exists():
+            device.close()
+            raise LeftoverPartialError(partial_path(first))
+    return _run(args, device, task, seed, config, out, describe)
+
+
+def _run(args, device, task, seed, config, out, describe: Callable) -> int:  # noqa: ANN001
+    from teleop.devices.pacer import WallClockPacer
+    from teleop.devices.person_session import EpisodeReport, run_person
+    from teleop.devices.status_line import StatusLine
+    from viewer.live_stream import LiveMode, LiveView
+
+    sinks: list = []
+    live = None
+    mode = LiveMode(args.view)
+    try:
+        if spec_is_keyboard(device):
+            print(key_map_text(), flush=True)
+        if mode is not LiveMode.NONE:
+            live, urls = LiveView.open(mode)
+            sinks.append(live)
+            if urls is not None:
+                print(urls.instructions(), flush=True)
+        if out is not None:
+            from recorder.person_recording import RecordingSink
+
+            sinks.append(RecordingSink(out))
+        if sys.stdout.isatty():
+            sinks.append(StatusLine(sys.stdout))
+        paced = device.name != DeviceKind.REPLAY.value
+        pacer = WallClockPacer() if paced else None
+
+        def on_episode(one: EpisodeReport) -> None:
+            verdict = "kept" if one.kept else "discarded (the same seed again)"
+            pacing = (
+                f", {one.overruns} overruns, pacing error {100 * one.pacing_error:+.1f}%"
+                if paced
+                else ""
+            )
+            print(f"{describe(one.result)}: {verdict}{pacing}", flush=True)
+
+        report = run_person(
+            task,
+            seed,
+            device,
+            config,
+            sinks,
+            render=out is not None or live is not None,
+            pacer=pacer,
+            max_episodes=args.episodes,
+            on_episode=on_episode,
+        )
+    finally:
+        device.close()
+        if live is not None:
+            live.close()
+    kept = report.kept
+    strict = sum(e.result.success_strict for e in kept)
+    where = f" in {out}" if out is not None else ""
+    print(
+        f"{task}: {len(kept)} episodes kept{where} (strict {strict}/{len(kept)}), "
+        f"{len(report.episodes) - len(kept)} discarded"
+    )
+    return 0
+
+
+def spec_is_keyboard(device: object) -> bool:
+    return getattr(device, "name", "") == DeviceKind.KEYBOARD.value
+
+
+def extend_teleop(parser: argparse.ArgumentParser) -> None:
+    """Add the person's flags to ``vtb teleop``; without ``--device`` it runs as before."""
+    scripted: Callable[[argparse.Namespace], int] = parser.get_default("func")
+    parser.add_argument(
+        "--device",
+        help=f"a person drives the leader with: {SPEC_HELP}. Episodes: keep, discard (the same "
+        "seed again) or stop from the device, as lerobot-record does; --episodes then counts "
+        "kept episodes",
+    )
+    parser.add_argument("--record", metavar="OUT", help="with --device: record into folder OUT")
+    parser.add_argument(
+        "--view",
+        choices=["spawn", "serve", "none"],
+        default="none",
+        help="with --device: stream to a local viewer (spawn), serve gRPC and the web viewer "
+        "on localhost ports for a remote machine (serve), or none (default)",
+    )
+    parser.add_argument(
+        "--max-duration",
+        type=float,
+        default=120.0,
+        help="with --device: seconds an episode may last (default 120)",
+    )
+    parser.add_argument(
+        "--calibrate", action="store_true", help="with --device gamepad: print the mapping"
+    )
+    parser.formatter_class = argparse.RawDescriptionHelpFormatter
+    parser.epilog = f"--device keyboard {key_map_text()}\n\n--device {GAMEPAD_HELP}"
+
+    def dispatch(args: argparse.Namespace) -> int:
+        if args.device is None:
+            for flag in ("record", "calibrate"):
+                if getattr(args, flag):
+                    raise ConfigError(f"--{flag} needs --device (a person at the leader)")
+            return scripted(args)
+        return _cmd_person(args)
+
+    parser.set_defaults(func=dispatch)
