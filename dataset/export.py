@@ -39,6 +39,7 @@ from dataset.features import (
 )
 from dataset.force_state import FORCE_STATE_NAMES, PLAIN_STATE_NAMES, state_with_force
 from dataset.library_noise import library_noise
+from dataset.operator_column import OPERATOR, operator_label
 from dataset.sources import SourceEntry, read_sources, write_sources
 from dataset.video_codecs import CODECS, Codec
 from recorder.reader import episode_files, read_episode
@@ -264,6 +265,8 @@ def _write(
                 frame["task"] = frames.task
                 if RECORDING_ID in ds.meta.features:  # absent in exports older than the column
                     frame[RECORDING_ID] = ep.episode_id
+                if OPERATOR in ds.meta.features:
+                    frame[OPERATOR] = operator_label(ep.header)
                 ds.add_frame(frame)
             ds.save_episode()
             entries.append(

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
+from dataset.operator_column import OPERATOR
 from recorder.recorded_episode import RecordedEpisode
 from teleop.panda_model import ARM_JOINTS
 
@@ -79,6 +80,7 @@ def lerobot_features(
             EE_POSE_DESIRED: vec(POSE_NAMES),
             CAPTURE_TIME: {"dtype": "float32", "shape": (1,), "names": ["seconds"]},
             RECORDING_ID: {"dtype": "string", "shape": (1,), "names": None},
+            OPERATOR: {"dtype": "string", "shape": (1,), "names": None},
         }
     )
     if shared:

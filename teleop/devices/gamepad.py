@@ -10,6 +10,7 @@ from __future__ import annotations
 import os
 import sys
 import time
+import warnings
 from collections.abc import Callable
 from typing import IO, Any
 
@@ -39,7 +40,9 @@ def _pygame() -> Any:
     os.environ.setdefault("SDL_JOYSTICK_ALLOW_BACKGROUND_EVENTS", "1")
     os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
     try:
-        import pygame
+        with warnings.catch_warnings():  # pygame 2.6 imports the deprecated pkg_resources
+            warnings.simplefilter("ignore", UserWarning)
+            import pygame
     except ImportError:
         raise DeviceUnavailableError(
             f"--device gamepad needs pygame, which is not installed: {INSTALL}"
