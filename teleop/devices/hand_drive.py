@@ -60,12 +60,16 @@ class HandDriveSource(CommandSource):
         device: InputDevice,
         gripper: float,
         config: HandDriveConfig | None = None,
+        site: np.ndarray | None = None,
     ) -> None:
         self.leader = leader
         self.device = device
         self.config = config or HandDriveConfig()
         self.open_gripper = gripper
         """m per finger: the task's gripper opening, held at zero grip."""
+        self.site = np.zeros(3) if site is None else np.asarray(site, dtype=float)
+        """m (3,), the contact site as the person sees it (above it in x, y; its surface
+        height in z): the status line shows the tool's way to it."""
         self.event: EpisodeEvent | None = None
         """The event that ended the episode, None while it runs."""
         self.felt = np.zeros(6)

@@ -28,6 +28,8 @@ REPEAT_HOLD = 0.09
 """s the command holds after a repeat (longer than the usual 30-40 ms repeat period)."""
 DECAY = 0.06
 """s, time constant of the decay once the hold is over."""
+FINE = 0.2
+"""Shift with a movement key (its capital letter) moves at this fraction of full speed."""
 REPEATING = 0.12
 """s: a press this soon after the last one of the same key is a repeat."""
 
@@ -52,7 +54,7 @@ def parse_keys(text: str) -> list[str]:
             keys.append("esc")
             i += 1
             continue
-        keys.append(text[i].lower())
+        keys.append(text[i])
         i += 1
     return keys
 
@@ -66,6 +68,7 @@ class _Axis:
         self.hold = FIRST_HOLD
 
     def press(self, sign: float, now: float) -> None:
+        """``sign`` carries the level too: a fine (Shift) key presses at ``FINE`` of full."""
         repeat = sign == self.sign and now - self.last < REPEATING
         self.hold = REPEAT_HOLD if repeat else FIRST_HOLD
         self.sign, self.last = sign, now
@@ -115,15 +118,16 @@ class KeyboardDevice(InputDevice):
         now = self.clock()
         events: list[EpisodeEvent] = []
         for key in parse_keys(self._read()):
-            action = KEYS.get(key)
+            action = KEYS.get(key.lower() if len(key) == 1 else key)
             if action is None:
                 continue
+            level = FINE if len(key) == 1 and key.isupper() else 1.0
             if action.event is not None:
                 events.append(action.event)
             elif action.grip:
                 self._grip.press(1.0, now)
             elif action.axis is not None:
-                self._axes[action.axis].press(action.sign, now)
+                self._axes[action.axis].press(level * action.sign, now)
         velocity = np.array([a.value(now) for a in self._axes])
         return DeviceInput(velocity, max(self._grip.value(now), 0.0), tuple(events))
 

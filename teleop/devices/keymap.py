@@ -64,6 +64,7 @@ def key_map_text() -> str:
     for key, action in KEYS.items():
         by_label.setdefault(action.label, []).append(key)
     lines = [f"  {' / '.join(keys):<12} {label}" for label, keys in by_label.items()]
+    lines.append("  Shift+key    the same movement, slow (a fifth of the speed), to aim")
     lines.append("  Ctrl-C       stop; what was recorded stays as .partial (vtb recover)")
     return "keys (hold to repeat; the command decays when the key stops repeating):\n" + "\n".join(
         lines
@@ -72,4 +73,4 @@ def key_map_text() -> str:
 
 def status_keys() -> str:
     """The short key reminder of the status line."""
-    return "wasd/ex move, n keep, r redo, q stop"
+    return "wasd/ex move (Shift: slow), n keep, r redo, q stop"

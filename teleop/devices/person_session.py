@@ -5,6 +5,8 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from teleop.config import TeleopConfig
 from teleop.devices.base import EpisodeEvent, InputDevice
 from teleop.devices.hand_drive import HandDriveConfig, HandDriveSource
@@ -62,7 +64,8 @@ def run_person(
     def factory(t: Task, visible: dict[str, float], s: int) -> HandDriveSource:
         leader = Leader(t.tool, config.leader, config.timestep)
         plan = t.plan(visible)
-        source = HandDriveSource(leader, device, plan.gripper, drive)
+        site = np.array([plan.above[0], plan.above[1], plan.contact_height])
+        source = HandDriveSource(leader, device, plan.gripper, drive, site)
         sources.append(source)
         return source
 

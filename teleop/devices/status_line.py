@@ -48,8 +48,10 @@ class StatusLine(EpisodeSink):
         fraction = reflected / self._source.config.feedback_full_scale
         now_strict = "yes" if sample.progress.strict else "no"
         now_loose = "yes" if sample.progress.loose or sample.progress.strict else "no"
+        dx, dy, dz = self._source.site - sample.pose_executed.position
         return (
-            f"{self._task} | {sample.phase:<7} | force {force:5.1f} N | reflected "
+            f"{self._task} | {sample.phase:<7} | site dx {dx:+.3f} dy {dy:+.3f} dz {dz:+.3f} m"
+            f" | done {100 * sample.progress.phase_cue:3.0f}% | force {force:5.1f} N | reflected "
             f"{reflected:5.1f} N {force_bar(fraction)} | t {sample.time:5.1f} s | strict "
             f"{now_strict} ({self.strict}/{self.kept}) loose {now_loose} ({self.loose}/"
             f"{self.kept}) | {self.keys}"
