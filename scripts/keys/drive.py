@@ -94,50 +94,48 @@ def _until(check, timeout: float, what: str, step=None, pane: Pane | None = None
         time.sleep(REPEAT)
 
 
+def _step(op: str, args: list[str], pane: Pane, marks: dict[str, float], out) -> None:
+    if op == "wait-for":
+        pattern = re.compile(args[0])
+        timeout = float(args[1]) if len(args) > 1 else 60
+        _until(lambda: pattern.search(pane.text()), timeout, args[0], pane=pane)
+    elif op == "hold":
+        end = time.monotonic() + float(args[1])
+        while time.monotonic() < end:
+            pane.send(args[0])
+            time.sleep(REPEAT)
+    elif op == "hold-until":
+        pattern = re.compile(args[1])
+        timeout = float(args[2]) if len(args) > 2 else 60
+        steer = len(args) > 3 and args[3] == "steer"
+        key = args[0]
+
+        def press() -> None:
+            pane.send(steer_key(pane.status(), key) if steer else key)
+
+        _until(lambda: pattern.search(pane.status()), timeout, args[1], step=press, pane=pane)
+    elif op == "press":
+        pane.send(args[0])
+    elif op == "sleep":
+        time.sleep(float(args[0]))
+    elif op == "mark":
+        marks[args[0]] = time.monotonic() - pane.start
+        print(f"mark {args[0]}: {marks[args[0]]:.1f} s", file=out, flush=True)
+    elif op == "wait-exit":
+        _until(lambda: "EXITED" in pane.text(), float(args[0]) if args else 60, "the end")
+    else:
+        raise ValueError(f"unknown step {op!r}")
+
+
 def run(script: Path, pane: Pane, out=sys.stdout) -> dict[str, float]:
     """Play ``script`` into ``pane``; returns the marks, s of wall time since the start."""
     marks: dict[str, float] = {}
     for raw in script.read_text().splitlines():
-        line = raw.split("#", 1)[0].strip() if not raw.lstrip().startswith("wait") else raw.strip()
+        line = raw.strip()
         if not line or line.startswith("#"):
             continue
         op, *args = shlex.split(line)
-        if op == "wait-for":
-            pattern = re.compile(args[0])
-            _until(
-                lambda: pattern.search(pane.text()),
-                float(args[1]) if len(args) > 1 else 60,
-                args[0],
-                pane=pane,
-            )
-        elif op == "hold":
-            end = time.monotonic() + float(args[1])
-            while time.monotonic() < end:
-                pane.send(args[0])
-                time.sleep(REPEAT)
-        elif op == "hold-until":
-            pattern = re.compile(args[1])
-            timeout = float(args[2]) if len(args) > 2 else 60
-            steer = len(args) > 3 and args[3] == "steer"
-            key = args[0]
-            _until(
-                lambda: pattern.search(pane.status()),
-                timeout,
-                args[1],
-                step=lambda: pane.send(steer_key(pane.status(), key) if steer else key),
-                pane=pane,
-            )
-        elif op == "press":
-            pane.send(args[0])
-        elif op == "sleep":
-            time.sleep(float(args[0]))
-        elif op == "mark":
-            marks[args[0]] = time.monotonic() - pane.start
-            print(f"mark {args[0]}: {marks[args[0]]:.1f} s", file=out, flush=True)
-        elif op == "wait-exit":
-            _until(lambda: "EXITED" in pane.text(), float(args[0]) if args else 60, "the end")
-        else:
-            raise ValueError(f"{script}: unknown step {op!r}")
+        _step(op, args, pane, marks, out)
     return marks
 
 

@@ -31,11 +31,13 @@ class WallClockPacer:
         self._started = 0.0
         self._lost = 0.0
         """s of wall time lost to overruns (the schedule shifted by them)."""
+        self._last = (0.0, 0.0)
+        """(simulated s, wall s since the start) when the last wait returned."""
 
     def start(self) -> None:
         """Simulated time 0 is now."""
         self._origin = self._started = self.clock()
-        self.overruns, self._lost = 0, 0.0
+        self.overruns, self._lost, self._last = 0, 0.0, (0.0, 0.0)
 
     def wait(self, sim_time: float) -> None:
         """Return when the wall clock reaches ``sim_time`` s after the start."""
@@ -46,12 +48,17 @@ class WallClockPacer:
             self.overruns += 1
             self._origin += late
             self._lost += late
-            return
-        if late < 0.0:
+        elif late < 0.0:
             self.sleep(-late)
+        self._last = (sim_time, self.clock() - self._started)
 
-    def error(self, sim_time: float) -> float:
-        """Relative pacing error: (wall elapsed - simulated) / simulated, at ``sim_time``."""
-        if sim_time <= 0.0:
-            return 0.0
-        return (self.clock() - self._started - sim_time) / sim_time
+    @property
+    def lost(self) -> float:
+        """s of wall time the overruns added."""
+        return self._lost
+
+    @property
+    def error(self) -> float:
+        """Relative pacing error at the last wait: (wall elapsed - simulated) / simulated."""
+        sim, wall = self._last
+        return (wall - sim) / sim if sim > 0.0 else 0.0

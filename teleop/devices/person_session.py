@@ -92,13 +92,12 @@ def run_person(
             keep = event is not EpisodeEvent.DISCARD
             for sink in sinks:
                 sink.end(episode, keep)
-            duration = episode.result.duration
             one = EpisodeReport(
                 episode.result,
                 keep,
                 event,
                 pacer.overruns if pacer is not None else 0,
-                pacer.error(duration) if pacer is not None else 0.0,
+                pacer.error if pacer is not None else 0.0,
             )
         report.episodes.append(one)
         if on_episode is not None:

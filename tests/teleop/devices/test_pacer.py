@@ -30,7 +30,7 @@ def test_a_fast_loop_is_held_to_the_wall_clock():
         pacer.wait(k / 30.0)
     assert t.now == pytest.approx(10.0)
     assert pacer.overruns == 0
-    assert abs(pacer.error(10.0)) < 1e-9
+    assert abs(pacer.error) < 1e-9
 
 
 def test_a_late_sample_is_an_overrun_and_the_schedule_moves_on():
@@ -44,3 +44,5 @@ def test_a_late_sample_is_an_overrun_and_the_schedule_moves_on():
     before = t.now
     pacer.wait(3 / 30)  # no rush to catch up: one period after the late sample
     assert t.now - before == pytest.approx(1 / 30)
+    assert pacer.lost == pytest.approx(0.5 - 1 / 30)
+    assert pacer.error > 0.0
