@@ -48,9 +48,12 @@ class ServeUrls:
     """The gRPC address a native viewer connects to (``rerun URL``)."""
     web: str
     """The web viewer's page, already pointed at the gRPC server."""
+    grpc_port: int = GRPC_PORT
+    web_port: int = WEB_PORT
 
-    def instructions(self, grpc_port: int = GRPC_PORT, web_port: int = WEB_PORT) -> str:
+    def instructions(self) -> str:
         host = socket.gethostname()
+        grpc_port, web_port = self.grpc_port, self.web_port
         return (
             f"live view: open {self.web}\n"
             f"  from a laptop, forward both ports first: "
@@ -79,20 +82,25 @@ class LiveView(EpisodeSink):
         self._attempts: dict[str, int] = {}
 
     @staticmethod
-    def open(mode: LiveMode, save: Path | None = None) -> tuple[LiveView, ServeUrls | None]:
-        """Start streaming: spawn or attach to a viewer, or serve; ``save`` writes an .rrd
-        instead (tests, screenshots)."""
+    def open(
+        mode: LiveMode,
+        save: Path | None = None,
+        grpc_port: int = GRPC_PORT,
+        web_port: int = WEB_PORT,
+    ) -> tuple[LiveView, ServeUrls | None]:
+        """Start streaming: spawn or attach to the viewer on ``grpc_port``, or serve gRPC on it
+        and the web viewer on ``web_port``; ``save`` writes an .rrd instead."""
         rec = rr.RecordingStream(APPLICATION_ID, recording_id="person")
         urls = None
         if save is not None:
             rec.save(save)
         elif mode is LiveMode.SPAWN:
-            rec.spawn(port=GRPC_PORT)
+            rec.spawn(port=grpc_port)
         elif mode is LiveMode.SERVE:
-            grpc = rec.serve_grpc(grpc_port=GRPC_PORT)
-            rr.serve_web_viewer(web_port=WEB_PORT, open_browser=False, connect_to=grpc)
-            web = f"http://localhost:{WEB_PORT}/?url={quote(grpc, safe='')}"
-            urls = ServeUrls(grpc, web)
+            grpc = rec.serve_grpc(grpc_port=grpc_port)
+            rr.serve_web_viewer(web_port=web_port, open_browser=False, connect_to=grpc)
+            web = f"http://localhost:{web_port}/?url={quote(grpc, safe='')}"
+            urls = ServeUrls(grpc, web, grpc_port, web_port)
         return LiveView(rec), urls
 
     def begin(self, episode: Episode, source: HandDriveSource) -> None:
