@@ -47,7 +47,7 @@ def main() -> None:
     print(f"unpaced (baseline): {sim:.2f} s simulated in {wall:.2f} s: {sim / wall:.1f}x real time")
     print(
         f"paced: {paced_sim:.2f} s simulated in {paced_wall:.2f} s of wall clock (episode set-up "
-        f"included); pacing error over the samples {100 * pacer.error:+.2f}%, "
+        f"included); pacing error over the samples {100 * pacer.error:+.3f}%, "
         f"{pacer.overruns} overruns ({pacer.lost:.3f} s lost); paced/unpaced wall ratio "
         f"{paced_wall / wall:.2f}"
     )
