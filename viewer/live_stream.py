@@ -32,6 +32,9 @@ if TYPE_CHECKING:
 GRPC_PORT = 9876
 WEB_PORT = 9090
 JPEG_QUALITY = 80
+IMAGE_EVERY = 3
+"""Samples between camera frames sent (10 Hz): the cameras are most of the stream's bytes, and a
+viewer on a software rasterizer or a remote link falls behind at 30 Hz."""
 
 
 class LiveMode(StrEnum):
@@ -80,6 +83,7 @@ class LiveView(EpisodeSink):
         self.root = ""
         self._source: HandDriveSource | None = None
         self._attempts: dict[str, int] = {}
+        self._n = 0
 
     @staticmethod
     def open(
@@ -107,7 +111,7 @@ class LiveView(EpisodeSink):
         name = f"{episode.task.name}_{episode.seed:06d}"
         n = self._attempts[name] = self._attempts.get(name, 0) + 1
         self.root = f"episodes/{name}" + (f"_{n}" if n > 1 else "")
-        self._source = source
+        self._source, self._n = source, 0
         self.rec.send_blueprint(live_blueprint(self.root))
         text = f"# {name}\n\n- task: {episode.task.instruction}\n- operator: {source.device.name}"
         self.rec.log(
@@ -133,7 +137,8 @@ class LiveView(EpisodeSink):
                 f"{root}/scene/tool_{which}",
                 rr.Transform3D(translation=pose.position, quaternion=pose.quaternion),
             )
-        if sample.images is not None:
+        self._n += 1
+        if sample.images is not None and (self._n - 1) % IMAGE_EVERY == 0:
             for name, image in sample.images.items():
                 rec.log(f"{root}/cameras/{name}", rr.Image(image).compress(JPEG_QUALITY))
         reflected = self._source.reflected_force if self._source is not None else 0.0

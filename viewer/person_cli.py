@@ -168,6 +168,10 @@ def extend_teleop(parser: argparse.ArgumentParser) -> None:
         "--calibrate", action="store_true", help="with --device gamepad: print the mapping"
     )
     parser.formatter_class = argparse.RawDescriptionHelpFormatter
+    parser.description = (
+        f"{parser.description or ''} With --device a person drives the leader instead "
+        "(keys below); --record then writes each kept episode."
+    )
     parser.epilog = f"--device keyboard {key_map_text()}\n\n--device {GAMEPAD_HELP}"
 
     def dispatch(args: argparse.Namespace) -> int:
