@@ -31,8 +31,9 @@ class HandDriveConfig:
     """m/s of the hand target at full command."""
     max_turn_rate: float = 0.5
     """rad/s of the hand target's orientation at full command."""
-    reach: float = 0.1
-    """m: the hand target stays within this of the leader's tool (a hand holds the handle)."""
+    reach: float = 0.15
+    """m: the hand target stays within this of the leader's tool (a hand holds the handle);
+    at the hand's 900 N/m that bounds its push at 135 N, past the reflex's 90 N."""
     poll_period: float = 0.01
     """s of simulated time between device polls (100 Hz, the scripted operator's rate)."""
     feedback_full_scale: float = 40.0

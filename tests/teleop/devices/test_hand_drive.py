@@ -52,3 +52,12 @@ def test_still_input_holds_the_tool():
     trace, _ = _drive((0.0,) * 6, at=0.5)
     first, last = trace.samples[0].pose_executed.position, trace.samples[-1].pose_executed.position
     assert np.linalg.norm(last - first) < 5e-3
+
+
+def test_driving_into_the_table_trips_the_reflex_not_the_session():
+    device = ScriptedDevice([EpisodeEvent.STOP], at=14.0, velocity=(0.0, 0.0, -1.0, 0, 0, 0))
+    config = TeleopConfig(max_duration=15.0)
+    report = run_person("pump_bottle", 0, device, config, [], render=False)
+    result = report.episodes[0].result
+    assert result.reflex is not None, f"peak {result.peak_force:.1f} N"
+    assert report.episodes[0].event is EpisodeEvent.STOP  # the person still ends the episode
