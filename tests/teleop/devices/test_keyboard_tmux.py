@@ -97,3 +97,12 @@ def test_keys_move_the_hand_and_the_arrows_discard_and_keep(pane, tmp_path):
     pane.wait(r"EXITED 0", timeout=30)
     assert "1 episodes kept" in pane.text()
     assert sorted(p.name for p in out.iterdir()) == ["pump_bottle_000000.mcap"]
+
+
+def test_ctrl_c_keeps_what_was_recorded_as_a_partial(pane, tmp_path):
+    _status(pane)
+    pane.send("C-c")
+    pane.wait(r"EXITED 130", timeout=30)
+    assert "interrupted" in pane.text()
+    out = tmp_path / "out"
+    assert [p.name for p in out.iterdir()] == ["pump_bottle_000000.mcap.partial"]
