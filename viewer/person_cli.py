@@ -10,11 +10,16 @@ import argparse
 import sys
 from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from teleop.devices.keymap import key_map_text
 from teleop.devices.open_device import SPEC_HELP, DeviceKind, DeviceSpec
 from teleop.errors import ConfigError, OutputExistsError, require_positive, require_seed
 from teleop.tasks.registry import TASKS
+
+if TYPE_CHECKING:
+    from teleop.config import TeleopConfig
+    from teleop.devices.base import InputDevice
 
 # Rerun, MCAP, MuJoCo and the device libraries load inside the command, after the flags are
 # checked: building the parser imports none of them.
@@ -51,7 +56,7 @@ def _cmd_person(args: argparse.Namespace) -> int:
 
         calibrate()
         return 0
-    from teleop.cli import describe, parse_size
+    from teleop.cli import parse_size
     from teleop.config import CameraConfig, TeleopConfig
 
     width, height = parse_size(args.camera_size)
@@ -74,10 +79,19 @@ def _cmd_person(args: argparse.Namespace) -> int:
         if partial_path(first).exists():
             device.close()
             raise LeftoverPartialError(partial_path(first))
-    return _run(args, device, task, seed, config, out, describe)
+    return _run(args, device, task, seed, config, out)
 
 
-def _run(args, device, task, seed, config, out, describe: Callable) -> int:  # noqa: ANN001
+def _run(
+    args: argparse.Namespace,
+    device: InputDevice,
+    task: str,
+    seed: int,
+    config: TeleopConfig,
+    out: Path | None,
+) -> int:
+    """Run the person's session with the sinks the flags ask for; the device is closed after."""
+    from teleop.cli import describe
     from teleop.devices.pacer import WallClockPacer
     from teleop.devices.person_session import EpisodeReport, run_person
     from teleop.devices.status_line import StatusLine
@@ -87,7 +101,7 @@ def _run(args, device, task, seed, config, out, describe: Callable) -> int:  # n
     live = None
     mode = LiveMode(args.view)
     try:
-        if spec_is_keyboard(device):
+        if device.name == DeviceKind.KEYBOARD.value:
             print(key_map_text(), flush=True)
         if mode is not LiveMode.NONE:
             live, urls = LiveView.open(mode)
@@ -135,10 +149,6 @@ def _run(args, device, task, seed, config, out, describe: Callable) -> int:  # n
         f"{len(report.episodes) - len(kept)} discarded"
     )
     return 0
-
-
-def spec_is_keyboard(device: object) -> bool:
-    return getattr(device, "name", "") == DeviceKind.KEYBOARD.value
 
 
 def extend_teleop(parser: argparse.ArgumentParser) -> None:

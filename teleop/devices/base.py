@@ -50,15 +50,6 @@ class DeviceInput:
             tuple(EpisodeEvent(e) for e in data.get("events", ())),
         )
 
-    def same_as(self, other: DeviceInput) -> bool:
-        """Equal command and no events (a poll that need not be recorded again)."""
-        return (
-            not self.events
-            and not other.events
-            and self.grip == other.grip
-            and bool(np.array_equal(self.velocity, other.velocity))
-        )
-
 
 class DeviceUnavailableError(VtbError):
     """A device library is missing or the device is not plugged in: the message says which,
