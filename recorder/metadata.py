@@ -61,6 +61,9 @@ class EpisodeHeader:
     ``correct``: "true" when the operator could intervene); empty for teleoperation."""
     disturbance: str = ""
     """The ``--disturb`` SPEC of a disturbed demonstration (``approach:0.0075``), else empty."""
+    operator: dict[str, str] = field(default_factory=dict)
+    """A person at the leader: ``device`` (keyboard, gamepad, ...) and ``mapping`` (JSON of
+    what each input did); empty for the scripted operator."""
 
     def to_record(self) -> dict[str, str]:
         out = {k: v if isinstance(v, str) else json.dumps(v) for k, v in asdict(self).items()}
@@ -70,6 +73,8 @@ class EpisodeHeader:
             del out["policy"]  # teleoperation records stay as they were
         if not self.disturbance:
             del out["disturbance"]
+        if not self.operator:
+            del out["operator"]
         return out
 
     @staticmethod
@@ -87,6 +92,7 @@ class EpisodeHeader:
             start_time_ns=int(data.get("start_time_ns", "0")),
             policy=json.loads(data.get("policy", "{}")),
             disturbance=data.get("disturbance", ""),
+            operator=json.loads(data.get("operator", "{}")),
         )
 
 
