@@ -8,8 +8,8 @@ success per operator-hour.
 
 from __future__ import annotations
 
+from study.analysis.stats import mcnemar_exact, wilson_interval
 from study.recipes.cost import RecipeCost
-from study.stats import mcnemar_exact, wilson_interval
 
 BASELINE_RECIPE = "demos-50"
 """What every recipe is paired against: the study's 50 plain demonstrations."""

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import pytest
 
+from study.analysis.stats import mcnemar_exact
 from study.recipes.cost import RecipeCost
 from study.recipes.table import render_recipes
-from study.stats import mcnemar_exact
 
 
 def _entry(recipe: str, method: str, wins: list[bool], cost: RecipeCost) -> dict:
