@@ -16,6 +16,8 @@ START_RECORD = "episode_start"
 """Written when recording starts, so a damaged file still says what it holds."""
 FINAL_RECORD = "episode"
 """Written when the episode ends; a file without it is incomplete."""
+LABELLER = "labeller"
+"""Key of ``EpisodeHeader.policy`` naming who labelled a policy's rollout in shadow."""
 
 
 def software_versions() -> dict[str, str]:
@@ -58,7 +60,8 @@ class EpisodeHeader:
     :mod:`recorder.clock`); 0 in files recorded before the stamping existed."""
     policy: dict[str, str] = field(default_factory=dict)
     """The policy that drove (``backbone``: its id, ``adapter``: the run folder or empty,
-    ``correct``: "true" when the operator could intervene); empty for teleoperation."""
+    ``correct``: "true" when the operator could intervene, ``labeller``: ``operator`` when it
+    labelled the rollout in shadow); empty for teleoperation."""
     disturbance: str = ""
     """The ``--disturb`` SPEC of a disturbed demonstration (``approach:0.0075``), else empty."""
     operator: dict[str, str] = field(default_factory=dict)

@@ -12,7 +12,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from adapter.train_config import TrainConfig
-from core.errors import require_output
+from core.errors import ConfigError, require_output
 from dataset.backbones.registry import make_backbone
 from study.corrections.dagger_config import DaggerConfig
 from teleop.cli import describe, parse_size
@@ -67,6 +67,12 @@ def _cmd_record_policy(args: argparse.Namespace) -> int:
 
 def _cmd_dagger(args: argparse.Namespace) -> int:
     TASKS.create(args.task)
+    if args.labeller == "operator":
+        return _operator_dagger(args)
+    if args.start or args.retrain:
+        raise ConfigError("--from and --retrain go with --labeller operator")
+    if not (args.backbone and args.adapter):
+        raise ConfigError("--labeller corrections needs --backbone and --adapter")
     width, height = parse_size(args.camera_size)
     out = require_output("--out", args.out, may_exist=True, folder=True)
     from dataset.torch_threads import use_torch_threads
@@ -87,6 +93,44 @@ def _cmd_dagger(args: argparse.Namespace) -> int:
     state = run_dagger(cfg, make_backbone(args.backbone), out, progress=not args.quiet)
     last = state["rounds"][-1]
     print(f"{out}: {len(state['rounds'])} rounds; the latest adapter is {last['adapter']}")
+    return 0
+
+
+def _operator_dagger(args: argparse.Namespace) -> int:
+    """``--labeller operator``: DAgger with the scripted operator labelling in shadow."""
+    if args.backbone or args.adapter:
+        raise ConfigError(
+            "--labeller operator starts from a study folder: give --from, not "
+            "--backbone or --adapter"
+        )
+    if not args.start:
+        raise ConfigError(
+            "--labeller operator needs --from STUDY/TASK (demos/, backbone/, "
+            "the methods' runs: a vtb benchmark or vtb recipe task folder)"
+        )
+    start = Path(args.start)
+    if not start.is_dir():
+        raise ConfigError(f"--from {start}: no such folder")
+    from study.recipes.operator_dagger import OperatorDagger, Retrain
+
+    cfg = OperatorDagger(
+        args.task,
+        start,
+        args.rounds,
+        args.episodes,
+        Retrain(args.retrain or Retrain.BOTH),
+        max_duration=args.limit,
+    )
+    out = require_output("--out", args.out, may_exist=True, folder=True)
+    from dataset.torch_threads import use_torch_threads
+    from study.recipes.cli import RECIPE_METHODS
+    from study.recipes.operator_dagger import run_operator_dagger
+    from study.study_config import StudyConfig
+
+    use_torch_threads()
+    study = StudyConfig(tasks=(args.task,), workers=1, methods=RECIPE_METHODS)
+    for path in run_operator_dagger(cfg, out, study):
+        print(f"wrote {path}")
     return 0
 
 
@@ -130,8 +174,27 @@ def register(sub: argparse._SubParsersAction) -> None:
         "per round.",
     )
     p.add_argument("--task", default=DEFAULT_TASK, help=f"one of: {', '.join(TASKS.names())}")
-    p.add_argument("--backbone", required=True, help="backbone SPEC as in vtb eval")
-    p.add_argument("--adapter", required=True, help="adapter run trained on demonstrations")
+    p.add_argument(
+        "--labeller",
+        choices=("corrections", "operator"),
+        default="corrections",
+        help="corrections: the operator steps in on the policy's rollouts (default); "
+        "operator: it labels every frame in shadow and never takes over, and each round "
+        "retrains on demonstrations plus labelled rollouts (simulation only)",
+    )
+    p.add_argument("--backbone", help="backbone SPEC as in vtb eval (--labeller corrections)")
+    p.add_argument("--adapter", help="adapter run trained on demonstrations (corrections)")
+    p.add_argument(
+        "--from",
+        dest="start",
+        metavar="STUDY/TASK",
+        help="--labeller operator: round 0, a vtb benchmark or vtb recipe task folder",
+    )
+    p.add_argument(
+        "--retrain",
+        choices=("backbone", "adapter", "both"),
+        help="--labeller operator: what each round retrains (default both)",
+    )
     p.add_argument("--rounds", type=int, default=1, help="rounds (default 1)")
     p.add_argument("--episodes", type=int, default=20, help="corrected rollouts per round")
     p.add_argument("--out", required=True, help="loop folder (created, or resumed)")

@@ -17,17 +17,20 @@ from pathlib import Path
 from adapter.checkpoint import load_adapter
 from adapter.model import ResidualAdapter
 from adapter.policy import SlowFastPolicy
-from core.errors import InputFileError, require_positive, require_seed
+from core.errors import ConfigError, InputFileError, require_positive, require_seed
 from core.run.run_folder import load_run_config
 from core.run.run_status import refuse_unfinished
 from dataset.backbone import Backbone
 from dataset.residuals.choices import Space
 from dataset.torch_threads import rollout_threads
+from recorder.metadata import LABELLER
 from recorder.reader import read_episode
 from recorder.record import RecordedSummary, record_episode, targets
 from study.training.train_backbone import refuse_unfinished_backbone
+from teleop.command_source import CommandSource
 from teleop.config import CameraConfig, TeleopConfig
-from teleop.operator.shared_control import SharedControl, shared_control
+from teleop.operator.shadow import shadow_operator
+from teleop.operator.shared_control import shared_control
 from teleop.session import Episode, episode_rngs
 from teleop.tasks.base import Task
 from teleop.tasks.registry import TASKS
@@ -49,13 +52,23 @@ class PolicyRecording:
     max_duration: float = 40.0
     """s per episode; an episode also ends at strict success or when the operator is done."""
     camera: CameraConfig = CameraConfig()
+    shadow: bool = False
+    """The operator labels the rollout in shadow (:mod:`teleop.operator.shadow`) instead of
+    riding along: it never takes over, and its desired command is recorded at every frame."""
+
+    def __post_init__(self) -> None:
+        if self.shadow and self.correct:
+            raise ConfigError("an operator labelling in shadow never corrects: drop --correct")
 
     def policy_info(self) -> dict[str, str]:
-        return {
+        info = {
             "backbone": self.backbone.id,
             "adapter": "" if self.adapter_run is None else str(self.adapter_run),
             "correct": "true" if self.correct else "false",
         }
+        if self.shadow:
+            info[LABELLER] = "operator"
+        return info
 
 
 def adapter_space(run: Path) -> Space:
@@ -111,7 +124,7 @@ def _record_one(
 ) -> RecordedSummary:
     """One shared-control episode of ``seed``, recorded to ``path``."""
 
-    def factory(task_: Task, visible: dict[str, float], seed_: int) -> SharedControl:
+    def factory(task_: Task, visible: dict[str, float], seed_: int) -> CommandSource:
         policy = SlowFastPolicy(
             job.backbone,
             adapter,
@@ -123,6 +136,8 @@ def _record_one(
             name=METHOD,
         )
         operator_rng = episode_rngs(seed_)[1]  # the operator of this seed's demonstration
+        if job.shadow:
+            return shadow_operator(policy, task_, visible, operator_rng, config)
         return shared_control(
             policy, task_, visible, seed_, operator_rng, config, correct=job.correct
         )

@@ -6,12 +6,13 @@ import argparse
 from pathlib import Path
 
 from core.errors import require_output
+from study.methods.names import MethodName
 from study.recipes.recipe import RESULTS, DemoRecipe
 from study.study_config import StudyConfig
 from teleop.disturbance.spec import allowed
 from teleop.tasks.registry import TASKS
 
-RECIPE_METHODS = ("backbone", "vt-bridge", "vla-touch-refiner")
+RECIPE_METHODS = (MethodName.BACKBONE, MethodName.VT_BRIDGE, MethodName.REFINER)
 """The methods of the recipes' table."""
 
 

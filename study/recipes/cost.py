@@ -7,10 +7,8 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 from core.errors import InputFileError
+from recorder.metadata import LABELLER
 from recorder.reader import episode_files, read_episode
-
-LABELLER = "labeller"
-"""Key of ``header.policy`` naming who labelled a rollout in shadow (``operator``)."""
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,178 @@
+"""DAgger with the scripted operator as the labeller (simulation only).
+
+Round r rolls out the current policy (round r-1's backbone and adapter; round 0 is a
+demonstration recipe's study folder) for N episodes with the operator labelling in shadow,
+exports the demonstrations (those with strict success, as the study's export keeps) and every
+round's labelled rollouts into one dataset, and retrains on it: the backbone, the adapter and
+the refiner (``--retrain both``), or only one side, the other carried over from round r-1.
+Each round then evaluates its methods on the shared unseen seeds. Every step is skipped when
+its output is there, so an interrupted loop resumes; ``OUT/operator_dagger.json`` keeps the
+settings (a rerun with others is refused, naming them) and each round's cost.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Callable
+from dataclasses import dataclass
+from enum import StrEnum
+from pathlib import Path
+
+from core.errors import ConfigError, InputFileError
+from core.run.atomic_file import write_json_atomic
+from dataset.backbones.registry import make_backbone
+from dataset.export import export
+from recorder.reader import episode_files, read_episode
+from study.benchmark import (
+    TaskStudy,
+    build_the_residuals,
+    evaluate_the_methods,
+    train_the_backbone,
+    train_the_methods,
+)
+from study.corrections.record_policy import PolicyRecording, record_policy
+from study.methods.entry import BACKBONE_FOLDER
+from study.methods.names import MethodName
+from study.methods.registry import METHODS
+from study.recipes.cost import recording_cost
+from study.recipes.demo_recipe import write_entry
+from study.study_config import EVAL_SEED, StudyConfig
+
+STATE_FILE = "operator_dagger.json"
+ROLLOUT_SEED = 50000
+"""Round 1's first rollout; round r uses ROLLOUT_SEED + (r - 1) * episodes on: apart from the
+demonstrations' (1000 on) and the evaluation's (100000 on) seeds."""
+
+
+class Retrain(StrEnum):
+    """What each round retrains on the aggregated data."""
+
+    BACKBONE = "backbone"
+    ADAPTER = "adapter"
+    """The adapter and the refiner (the residual methods)."""
+    BOTH = "both"
+
+
+@dataclass(frozen=True)
+class OperatorDagger:
+    """One loop's settings; all but ``rounds`` must stay the same on resume."""
+
+    task: str
+    start: Path
+    """Round 0: a study folder of the task (``demos/``, ``backbone/``, the methods' runs)."""
+    rounds: int
+    episodes: int = 20
+    retrain: Retrain = Retrain.BOTH
+    max_duration: float = 40.0
+    """s per rollout."""
+
+    def __post_init__(self) -> None:
+        if self.rounds < 1 or self.episodes < 1:
+            raise ConfigError(f"--rounds and --episodes must be at least 1, got {self.rounds}")
+        last = ROLLOUT_SEED + self.rounds * self.episodes
+        if last > EVAL_SEED:
+            raise ConfigError(
+                f"--rounds {self.rounds} x --episodes {self.episodes}: rollout seeds would "
+                f"reach the evaluation seeds ({EVAL_SEED} on)"
+            )
+
+    def identity(self) -> dict:
+        return {
+            "task": self.task,
+            "start": str(self.start),
+            "episodes": self.episodes,
+            "retrain": self.retrain.value,
+            "max_duration": self.max_duration,
+        }
+
+
+def _check_state(out: Path, identity: dict) -> dict:
+    path = out / STATE_FILE
+    if not path.exists():
+        return {"settings": identity, "rounds": []}
+    try:
+        state = json.loads(path.read_text())
+        saved = state["settings"]
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        raise InputFileError(path, f"unreadable loop state ({exc})") from None
+    changed = [f"{k} {saved.get(k)!r} -> {v!r}" for k, v in identity.items() if saved.get(k) != v]
+    if changed:
+        raise ConfigError(f"{path}: a loop with other settings is there ({'; '.join(changed)})")
+    return state
+
+
+def _carry(source: Path, target: Path) -> None:
+    """Use round r-1's run in round r (a symbolic link: nothing is trained again)."""
+    if not target.exists():
+        target.symlink_to(os.path.relpath(source, target.parent), target_is_directory=True)
+
+
+def run_operator_dagger(
+    cfg: OperatorDagger, out: Path, study: StudyConfig, *, log: Callable[[str], None] = print
+) -> list[Path]:
+    """Run (or resume) the loop into ``out``; returns the result files written (every round's
+    methods, recipe ``dagger-operator-rR``)."""
+    demos = sorted(episode_files([cfg.start / "demos"], include_partial=False, require=True))
+    vt_bridge = METHODS[MethodName.VT_BRIDGE].study_run
+    assert vt_bridge is not None
+    if not (cfg.start / BACKBONE_FOLDER).is_dir() or not (cfg.start / vt_bridge.folder).is_dir():
+        raise InputFileError(cfg.start, "round 0 needs a trained backbone/ and adapter folder")
+    out.mkdir(parents=True, exist_ok=True)
+    state = _check_state(out, cfg.identity())
+    kept = [p for p in demos if (o := read_episode(p, images=False).outcome) and o.success_strict]
+    previous, rollouts, written = cfg.start, [], []
+    for r in range(1, cfg.rounds + 1):
+        base = out / f"round_{r}" / cfg.task
+        base.mkdir(parents=True, exist_ok=True)
+        folder = base / "rollouts"
+        for stale in folder.glob("*.mcap.partial"):
+            log(f"{stale}: an interrupted rollout, recorded again")
+            stale.unlink()
+        job = PolicyRecording(
+            cfg.task,
+            make_backbone(f"lerobot:{previous / BACKBONE_FOLDER}"),
+            previous / vt_bridge.folder,
+            correct=False,
+            max_duration=cfg.max_duration,
+            shadow=True,
+        )
+        log(f"[round {r}] {cfg.episodes} rollouts labelled by the operator in shadow")
+        record_policy(
+            job, cfg.episodes, ROLLOUT_SEED + (r - 1) * cfg.episodes, folder, skip_finished=True
+        )
+        rollouts += sorted(episode_files([folder], include_partial=False))
+        task_study = TaskStudy(cfg.task, base, study, log, None)
+        if not task_study.lerobot.exists():
+            log(f"[round {r}] exporting {len(kept)} demonstrations and {len(rollouts)} rollouts")
+            export(
+                [*kept, *rollouts],
+                task_study.lerobot,
+                include_incomplete=True,
+                log=log,
+                repo_id=f"local/{cfg.task}",
+                progress=False,
+                quiet=True,
+            )
+        if cfg.retrain is Retrain.ADAPTER:
+            _carry(previous / BACKBONE_FOLDER, base / BACKBONE_FOLDER)
+        backbone = train_the_backbone(task_study)
+        if cfg.retrain is Retrain.BACKBONE:
+            for method in task_study.chosen:
+                if method.study_run is not None:
+                    _carry(previous / method.study_run.folder, base / method.study_run.folder)
+        else:
+            build_the_residuals(task_study, backbone)
+        train_the_methods(task_study)
+        evaluate_the_methods(task_study, backbone, [])
+        cost = recording_cost(demos) + recording_cost(rollouts)
+        name = f"dagger-operator-r{r}"
+        for method in study.methods:
+            source = base / f"eval_{method}.json"
+            if source.exists():
+                written.append(write_entry(source, out / "results" / cfg.task, name, cost))
+        row = {"round": r, "rollouts": len(rollouts), "cost": cost.to_dict()}
+        state["rounds"] = [x for x in state["rounds"] if x["round"] != r] + [row]
+        write_json_atomic(out / STATE_FILE, state)
+        previous = base
+    return written
