@@ -16,6 +16,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
 from tqdm import tqdm
 
 from core.errors import ConfigError, InputFileError, VtbError
@@ -23,6 +24,7 @@ from dataset.export_leftovers import BUILDING, REPLACED, clean_leftovers, work_f
 from dataset.features import (
     ACTION,
     CAMERAS,
+    DISTURBANCE,
     EFFORT,
     FPS,
     INTERVENING,
@@ -40,6 +42,7 @@ from dataset.features import (
 )
 from dataset.force_state import FORCE_STATE_NAMES, PLAIN_STATE_NAMES, state_with_force
 from dataset.library_noise import library_noise
+from dataset.operator_column import OPERATOR, operator_label
 from dataset.sources import SourceEntry, read_sources, write_sources
 from dataset.video_codecs import CODECS, Codec
 from recorder.reader import episode_files, read_episode
@@ -75,6 +78,14 @@ def _stored_state_names(root: Path) -> tuple[str, ...]:
         ) from None
 
 
+def _has_feature(root: Path, key: str) -> bool:
+    """Whether an existing dataset's ``meta/info.json`` has the feature ``key``."""
+    try:
+        return key in json.loads((root / "meta/info.json").read_text())["features"]
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        raise InputFileError(root / "meta/info.json", f"no features ({exc})") from None
+
+
 def _frames(episode: RecordedEpisode, with_force: bool) -> EpisodeFrames:
     frames = episode_frames(episode)
     if not with_force:
@@ -96,6 +107,8 @@ def _shared_columns(frames: EpisodeFrames, features: set[str]) -> EpisodeFrames:
     elif POLICY_COMMAND not in v:
         v[POLICY_COMMAND] = v[ACTION].copy()
         v[INTERVENING] = v[ACTION][:, :1] * 0.0
+    if DISTURBANCE in features and DISTURBANCE not in v:  # an undisturbed episode
+        v[DISTURBANCE] = np.zeros((len(v[ACTION]), 3), np.float32)
     return EpisodeFrames(v, frames.task)
 
 
@@ -111,9 +124,13 @@ class Skip:
 
 def _plan(
     files: list[Path], known: set[str], include_incomplete: bool
-) -> tuple[list[Path], list[Skip]]:
+) -> tuple[list[Path], list[Skip], set[Path], bool]:
+    """The files to add, the files left out and why, which of those to add are disturbed
+    demonstrations, and whether any is a policy rollout (shared control or shadow labels)."""
     chosen: list[Path] = []
     skips: list[Skip] = []
+    disturbed: set[Path] = set()
+    shared = False
     for path in files:
         try:
             ep = read_episode(path, images=False)
@@ -135,7 +152,10 @@ def _plan(
                 continue
         known.add(ep.episode_id)
         chosen.append(path)
-    return chosen, skips
+        if ep.header is not None and ep.header.disturbance:
+            disturbed.add(path)
+        shared = shared or ep.policy_command is not None or ep.label is not None
+    return chosen, skips, disturbed, shared
 
 
 def _nothing_to_export(inputs: list[str | Path], skips: list[Skip]) -> VtbError:
@@ -185,7 +205,14 @@ def export(
             log(f"skip {line}")
 
     files = episode_files(inputs)
-    chosen, skips = _plan(files, {e.episode_id for e in existing}, include_incomplete)
+    known = {e.episode_id for e in existing}
+    chosen, skips, disturbed, shared = _plan(files, known, include_incomplete)
+    if existing and disturbed and not _has_feature(root, DISTURBANCE):
+        first = sorted(disturbed)[0]
+        raise ConfigError(
+            f"{first}: a disturbed demonstration, and {root} has no {DISTURBANCE} column "
+            f"({len(disturbed)} such files): export them into a new dataset"
+        )
     if not chosen and not (existing and files):
         raise _nothing_to_export(inputs, skips)
     for entry in skips:
@@ -206,6 +233,8 @@ def export(
             state_names=state_names,
             state_with_force=state_with_force,
             progress=progress,
+            disturbed=bool(disturbed),
+            shared=shared,
         )
     return report
 
@@ -222,6 +251,8 @@ def _write(
     state_names: tuple[str, ...],
     state_with_force: bool,
     progress: bool,
+    disturbed: bool = False,
+    shared: bool = False,
 ) -> None:
     """Build the dataset in a work folder beside ``root`` and move it into place."""
     from lerobot.configs.video import RGBEncoderConfig
@@ -241,7 +272,12 @@ def _write(
             ds = LeRobotDataset.create(
                 repo_id,
                 FPS,
-                lerobot_features(*size, state_names, shared=first.policy_command is not None),
+                lerobot_features(
+                    *size,
+                    state_names,
+                    shared=shared,
+                    disturbed=disturbed,
+                ),
                 root=tmp,
                 robot_type=ROBOT_TYPE,
                 use_videos=True,
@@ -264,6 +300,8 @@ def _write(
                 frame["task"] = frames.task
                 if RECORDING_ID in ds.meta.features:  # absent in exports older than the column
                     frame[RECORDING_ID] = ep.episode_id
+                if OPERATOR in ds.meta.features:
+                    frame[OPERATOR] = operator_label(ep.header)
                 ds.add_frame(frame)
             ds.save_episode()
             entries.append(

@@ -16,6 +16,8 @@ START_RECORD = "episode_start"
 """Written when recording starts, so a damaged file still says what it holds."""
 FINAL_RECORD = "episode"
 """Written when the episode ends; a file without it is incomplete."""
+LABELLER = "labeller"
+"""Key of ``EpisodeHeader.policy`` naming who labelled a policy's rollout in shadow."""
 
 
 def software_versions() -> dict[str, str]:
@@ -58,7 +60,13 @@ class EpisodeHeader:
     :mod:`recorder.clock`); 0 in files recorded before the stamping existed."""
     policy: dict[str, str] = field(default_factory=dict)
     """The policy that drove (``backbone``: its id, ``adapter``: the run folder or empty,
-    ``correct``: "true" when the operator could intervene); empty for teleoperation."""
+    ``correct``: "true" when the operator could intervene, ``labeller``: ``operator`` when it
+    labelled the rollout in shadow); empty for teleoperation."""
+    disturbance: str = ""
+    """The ``--disturb`` SPEC of a disturbed demonstration (``approach:0.0075``), else empty."""
+    operator: dict[str, str] = field(default_factory=dict)
+    """A person at the leader: ``device`` (keyboard, gamepad, ...) and ``mapping`` (JSON of
+    what each input did); empty for the scripted operator."""
 
     def to_record(self) -> dict[str, str]:
         out = {k: v if isinstance(v, str) else json.dumps(v) for k, v in asdict(self).items()}
@@ -66,6 +74,10 @@ class EpisodeHeader:
         out["start_time_ns"] = str(self.start_time_ns)
         if not self.policy:
             del out["policy"]  # teleoperation records stay as they were
+        if not self.disturbance:
+            del out["disturbance"]
+        if not self.operator:
+            del out["operator"]
         return out
 
     @staticmethod
@@ -82,6 +94,8 @@ class EpisodeHeader:
             source=data.get("source", "teleop"),
             start_time_ns=int(data.get("start_time_ns", "0")),
             policy=json.loads(data.get("policy", "{}")),
+            disturbance=data.get("disturbance", ""),
+            operator=json.loads(data.get("operator", "{}")),
         )
 
 

@@ -25,6 +25,7 @@ from study.evaluation.eval_result import write_partial_results, write_results
 from study.evaluation.settings import TRIAL_LIMIT, EvalSettings, MethodRun
 from study.methods.names import MethodName
 from study.methods.registry import STUDY_METHODS
+from study.recipes import cli as recipes_cli
 from study.study_config import StudyConfig
 from study.training import cli as train_cli
 from teleop.tasks.registry import TASKS
@@ -175,6 +176,7 @@ def _cmd_benchmark(args: argparse.Namespace) -> int:
 def register(sub: argparse._SubParsersAction) -> None:
     corrections_cli.register(sub)  # record-policy, dagger
     train_cli.register(sub)  # train-backbone, train-privileged-adapter, train-refiner
+    recipes_cli.register(sub)  # recipe
     p = sub.add_parser(
         "eval",
         help="closed-loop trials of a backbone (with --adapter: VT-Bridge) on the "

@@ -48,7 +48,7 @@ class Phase(StrEnum):
 
 
 @njit(cache=True)
-def _hand_wrench(
+def hand_spring_wrench(
     t: float,
     tremor_amp: np.ndarray,
     tremor_omega: np.ndarray,
@@ -274,7 +274,7 @@ class ScriptedOperator:
         """The hand's spring-damper wrench on the leader's tool point (6,), N and Nm; one
         buffer, overwritten by the next call."""
         cvel, root_com = leader.tool_velocity_terms
-        _hand_wrench(
+        hand_spring_wrench(
             t,
             self._tremor_amp,
             self._tremor_omega,
