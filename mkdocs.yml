@@ -40,6 +40,7 @@ nav:
       - Protocol, tables and reading: study.md
       - Task by task: study-tasks.md
       - Corrections and DAgger: corrections.md
+      - Collection recipes: recipes.md
       - Results files: results/study/README.md
   - A person at the leader: person-at-the-leader.md
   - When things go wrong: troubleshooting.md

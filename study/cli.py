@@ -174,7 +174,7 @@ def _cmd_benchmark(args: argparse.Namespace) -> int:
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    corrections_cli.register(sub)  # record-policy, dagger
+    corrections_cli.register(sub, recipes_cli.operator_dagger_command)  # record-policy, dagger
     train_cli.register(sub)  # train-backbone, train-privileged-adapter, train-refiner
     recipes_cli.register(sub)  # recipe
     p = sub.add_parser(

@@ -171,8 +171,9 @@ def test_no_import_cycle_between_sub_packages() -> None:
     assert _cycles(_runtime_graph(_sub_package)) == []
 
 
-STUDY_PARTS = ("methods", "training", "evaluation", "corrections", "analysis")
-"""The study's sub-packages."""
+STUDY_PARTS = ("methods", "training", "evaluation", "corrections", "analysis", "recipes")
+"""The study's sub-packages; ``recipes`` (collection recipes) runs the study's stages, so it
+sits above ``benchmark``."""
 
 
 def test_the_layer_packages_import() -> None:

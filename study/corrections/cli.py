@@ -8,6 +8,7 @@ own because building a policy needs the adapter, which the recorder must not imp
 from __future__ import annotations
 
 import argparse
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -68,7 +69,7 @@ def _cmd_record_policy(args: argparse.Namespace) -> int:
 def _cmd_dagger(args: argparse.Namespace) -> int:
     TASKS.create(args.task)
     if args.labeller == "operator":
-        return _operator_dagger(args)
+        return args.operator_dagger(args)
     if args.start or args.retrain:
         raise ConfigError("--from and --retrain go with --labeller operator")
     if not (args.backbone and args.adapter):
@@ -96,45 +97,12 @@ def _cmd_dagger(args: argparse.Namespace) -> int:
     return 0
 
 
-def _operator_dagger(args: argparse.Namespace) -> int:
-    """``--labeller operator``: DAgger with the scripted operator labelling in shadow."""
-    if args.backbone or args.adapter:
-        raise ConfigError(
-            "--labeller operator starts from a study folder: give --from, not "
-            "--backbone or --adapter"
-        )
-    if not args.start:
-        raise ConfigError(
-            "--labeller operator needs --from STUDY/TASK (demos/, backbone/, "
-            "the methods' runs: a vtb benchmark or vtb recipe task folder)"
-        )
-    start = Path(args.start)
-    if not start.is_dir():
-        raise ConfigError(f"--from {start}: no such folder")
-    from study.recipes.operator_dagger import OperatorDagger, Retrain
-
-    cfg = OperatorDagger(
-        args.task,
-        start,
-        args.rounds,
-        args.episodes,
-        Retrain(args.retrain or Retrain.BOTH),
-        max_duration=args.limit,
-    )
-    out = require_output("--out", args.out, may_exist=True, folder=True)
-    from dataset.torch_threads import use_torch_threads
-    from study.recipes.cli import RECIPE_METHODS
-    from study.recipes.operator_dagger import run_operator_dagger
-    from study.study_config import StudyConfig
-
-    use_torch_threads()
-    study = StudyConfig(tasks=(args.task,), workers=1, methods=RECIPE_METHODS)
-    for path in run_operator_dagger(cfg, out, study):
-        print(f"wrote {path}")
-    return 0
-
-
-def register(sub: argparse._SubParsersAction) -> None:
+def register(
+    sub: argparse._SubParsersAction,
+    operator_dagger: Callable[[argparse.Namespace], int],
+) -> None:
+    """``operator_dagger`` runs ``vtb dagger --labeller operator``: the loop is a collection
+    recipe (:mod:`study.recipes`), above the study's stages, which sit above this package."""
     p = sub.add_parser(
         "record-policy",
         help="record policy rollouts with the operator riding the leader (--correct: it "
@@ -211,4 +179,4 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--camera-size", default="224x224", help="WxH of both cameras")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
-    p.set_defaults(func=_cmd_dagger)
+    p.set_defaults(func=_cmd_dagger, operator_dagger=operator_dagger)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from core.errors import require_output
+from core.errors import ConfigError, require_output
 from study.methods.names import MethodName
 from study.recipes.recipe import RESULTS, DemoRecipe
 from study.study_config import StudyConfig
@@ -32,6 +32,43 @@ def _cmd_recipe(args: argparse.Namespace) -> int:
 
     use_torch_threads()
     for path in run_demo_recipe(recipe, task, Path(args.out), study):
+        print(f"wrote {path}")
+    return 0
+
+
+def operator_dagger_command(args: argparse.Namespace) -> int:
+    """``--labeller operator``: DAgger with the scripted operator labelling in shadow."""
+    if args.backbone or args.adapter:
+        raise ConfigError(
+            "--labeller operator starts from a study folder: give --from, not "
+            "--backbone or --adapter"
+        )
+    if not args.start:
+        raise ConfigError(
+            "--labeller operator needs --from STUDY/TASK (demos/, backbone/, "
+            "the methods' runs: a vtb benchmark or vtb recipe task folder)"
+        )
+    start = Path(args.start)
+    if not start.is_dir():
+        raise ConfigError(f"--from {start}: no such folder")
+    from study.recipes.operator_dagger import OperatorDagger, Retrain
+
+    cfg = OperatorDagger(
+        args.task,
+        start,
+        args.rounds,
+        args.episodes,
+        Retrain(args.retrain or Retrain.BOTH),
+        max_duration=args.limit,
+    )
+    out = require_output("--out", args.out, may_exist=True, folder=True)
+    from dataset.torch_threads import use_torch_threads
+    from study.recipes.operator_dagger import run_operator_dagger
+    from study.study_config import StudyConfig
+
+    use_torch_threads()
+    study = StudyConfig(tasks=(args.task,), workers=1, methods=RECIPE_METHODS)
+    for path in run_operator_dagger(cfg, out, study):
         print(f"wrote {path}")
     return 0
 
