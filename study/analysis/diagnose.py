@@ -21,10 +21,11 @@ import numpy as np
 
 from core.errors import ConfigError, InputFileError, OutputExistsError, UnknownNameError
 from core.run.atomic_file import write_text_atomic
-from recorder.reader import episode_files, read_episode
+from recorder.reader import read_episode
 from study.analysis.diagnose_rules import TaskRule, rule_for
 from study.analysis.report import TASK_ORDER
 from study.analysis.trial_features import CONTACT_N, JITTER_WINDOW, TrialFeatures, trial_features
+from study.analysis.trial_inputs import refuse_incomplete, refuse_same_trial, trial_files
 
 
 class Cause(StrEnum):
@@ -65,19 +66,25 @@ class TrialDiagnosis:
     task: str
     features: TrialFeatures
     cause: Cause
+    seed: int | None = None
 
 
 def diagnose_file(path: Path) -> TrialDiagnosis:
-    ep = read_episode(path, images=False)
+    refuse_incomplete(path, True)  # a .partial name: still being written, or cut
+    try:
+        ep = read_episode(path, images=False)
+    except InputFileError as exc:
+        raise InputFileError(path, f"an incomplete or damaged trial ({exc.problem})") from None
     if ep.header is None:
         raise InputFileError(path, "no episode metadata: task and parameters unknown")
+    refuse_incomplete(path, ep.outcome is not None)
     try:
         rule = rule_for(ep.header.task)
     except UnknownNameError as exc:
         raise InputFileError(path, str(exc)) from None
     features = trial_features(ep, rule)
     return TrialDiagnosis(
-        path, ep.header.source, ep.header.task, features, classify(features, rule)
+        path, ep.header.source, ep.header.task, features, classify(features, rule), ep.header.seed
     )
 
 
@@ -165,8 +172,9 @@ def render_diagnosis(rows: list[TrialDiagnosis]) -> str:
 
 
 def run_diagnose(trials: list[str | Path], out: str | Path | None = None) -> str:
-    """Diagnose the trial files and folders (``*.mcap``; ``.partial`` files only when named),
-    return the Markdown and write it to ``out``, which must not exist (checked first)."""
+    """Diagnose the trial files, folders (``*.mcap``) and eval JSON files (their trials), each
+    trial once; return the Markdown and write it to ``out``, which must not exist (checked
+    first)."""
     if out is not None:
         out = Path(out)
         if out.exists():
@@ -174,10 +182,12 @@ def run_diagnose(trials: list[str | Path], out: str | Path | None = None) -> str
         if not out.parent.is_dir():
             raise ConfigError(f"--out {out}: no folder {out.parent}")
     folders = [p for p in map(Path, trials) if p.is_dir()]
-    files = episode_files(list(trials), include_partial=False)
+    files = trial_files(list(trials))
     if not files:
         raise ConfigError(f"no trial recordings (*.mcap) in {', '.join(map(str, folders))}")
-    text = render_diagnosis([diagnose_file(p) for p in files])
+    rows = [diagnose_file(p) for p in files]
+    refuse_same_trial([(d.path, d.method, d.task, d.seed) for d in rows])
+    text = render_diagnosis(rows)
     if out is not None:
         write_text_atomic(out, text)
     return text

@@ -4,15 +4,13 @@ method against the backbone (or the methods named) on the seeds both ran."""
 
 from __future__ import annotations
 
-import json
 from collections.abc import Callable
 from pathlib import Path
 
-from core.errors import ConfigError, InputFileError, OutputExistsError
+from core.errors import ConfigError, OutputExistsError
 from core.run.atomic_file import write_text_atomic
+from study.analysis.result_loader import load_result_entries
 from study.analysis.stats import mcnemar_exact, wilson_interval
-from study.evaluation.eval_result import UNFINISHED
-from teleop.tasks.registry import TASKS
 
 TASK_ORDER = ["pump_bottle", "clean_whiteboard", "insert_plug", "flip_rocker_switch"]
 BASELINE = "backbone"
@@ -22,56 +20,10 @@ Counts = Callable[[dict], tuple[int, int] | None]
 """(successes k, trials n) of one entry, or None where the rate is undefined."""
 
 
-def _check_outcomes(path: Path, item: dict) -> None:
-    outcomes = item.get("outcomes", [])
-    if not isinstance(outcomes, list) or not all(
-        isinstance(o, dict) and {"seed", "strict", "loose"} <= set(o) for o in outcomes
-    ):
-        raise InputFileError(path, "outcomes need seed, strict, loose per trial")
-    seeds = [o["seed"] for o in outcomes]
-    if len(set(seeds)) != len(seeds):
-        raise InputFileError(path, f"{item['method']}/{item['task']}: a seed given twice")
-
-
 def load_results(paths: list[str | Path]) -> list[dict]:
-    """Entries of every file, in order; refuses one (method, task) entry given twice."""
-    entries: list[dict] = []
-    origin: dict[tuple[str, str], Path] = {}
-    for p in map(Path, paths):
-        try:
-            data = json.loads(p.read_text())
-        except FileNotFoundError:
-            raise InputFileError(p, "no such file") from None
-        except ValueError as exc:
-            raise InputFileError(p, f"not evaluation JSON ({exc})") from None
-        items = data if isinstance(data, list) else [data]
-        for item in items:
-            if not isinstance(item, dict) or not {
-                "task",
-                "method",
-                "trials",
-                "n_strict",
-                "n_loose",
-            } <= set(item):
-                raise InputFileError(p, "entries need task, method, trials, n_strict, n_loose")
-            if item["task"] not in TASKS:
-                raise InputFileError(p, f"unknown task {item['task']!r}")
-            if UNFINISHED in item:
-                planned = (item[UNFINISHED] or {}).get("trials_planned", "?")
-                raise InputFileError(
-                    p,
-                    f"an unfinished eval ({item['trials']} of {planned} trials); "
-                    "finish it with vtb eval --resume",
-                )
-            key = (item["method"], item["task"])
-            if key in origin:
-                raise InputFileError(
-                    p, f"entry {key[0]}/{key[1]} given twice (also in {origin[key]})"
-                )
-            origin[key] = p
-            _check_outcomes(p, item)
-            entries.append(item)
-    return entries
+    """Entries of every file, in order, each checked whole by the typed loader
+    (:mod:`study.analysis.result_loader`)."""
+    return [entry.as_dict() for entry in load_result_entries(paths)]
 
 
 def _cell(k: int, n: int) -> str:
