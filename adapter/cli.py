@@ -8,6 +8,7 @@ from pathlib import Path
 
 from adapter.train_config import TrainConfig
 from core.errors import ConfigError, InputFileError, require_output
+from core.run.settings_check import given_or, given_settings
 
 # torch and the training load inside the command, after the run folder is checked: building
 # the parser, and so ``vtb --help``, imports none of them.
@@ -49,13 +50,17 @@ def _cmd_train(args: argparse.Namespace) -> int:
     from dataset.torch_threads import use_torch_threads
 
     use_torch_threads()
+    given = given_settings(
+        args, {"lr": "lr", "contact_weight": "contact_weight", "seed": "seed",
+               "batch_size": "chunks_per_batch"},
+    )  # fmt: skip
     cfg = TrainConfig(
         steps=args.steps,
-        chunks_per_batch=batch_chunks(args.batch_size, defaults.steps_per_chunk),
-        seed=args.seed,
+        chunks_per_batch=batch_chunks(given_or(args.batch_size, 128), defaults.steps_per_chunk),
+        seed=given_or(args.seed, defaults.seed),
         device=_device(args.device),
-        contact_weight=args.contact_weight,
-        lr=args.lr,
+        contact_weight=given_or(args.contact_weight, defaults.contact_weight),
+        lr=given_or(args.lr, defaults.lr),
     )
     if args.init is not None and args.resume:
         raise ConfigError("give --init or --resume, not both (a resumed run has its weights)")
@@ -71,6 +76,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
         resume=args.resume,
         progress=not args.quiet,
         init=args.init,
+        given=given,
     )
     print(f"{args.out}: {json.dumps(metrics)}")
     return 0
@@ -101,10 +107,11 @@ def register(sub: argparse._SubParsersAction) -> None:
         default=TrainConfig().steps,
         help="optimiser steps (default about 10 minutes on this CPU)",
     )
-    p.add_argument("--batch-size", type=int, default=128, help="samples per step (8 per chunk)")
-    p.add_argument("--lr", type=float, default=TrainConfig().lr)
-    p.add_argument("--contact-weight", type=float, default=TrainConfig().contact_weight)
-    p.add_argument("--seed", type=int, default=0)
+    # Defaults are None so that --resume knows which were given (and refuses other values).
+    p.add_argument("--batch-size", type=int, help="samples per step (8 per chunk; default 128)")
+    p.add_argument("--lr", type=float, help=f"default {TrainConfig().lr}")
+    p.add_argument("--contact-weight", type=float, help=f"default {TrainConfig().contact_weight}")
+    p.add_argument("--seed", type=int, help="default 0")
     p.add_argument("--device", default="auto", help="auto, cpu, cuda or cuda:N")
     p.add_argument("--resume", action="store_true", help="continue the run in --out")
     p.add_argument("--quiet", action="store_true", help="no progress bar")

@@ -10,7 +10,7 @@ per-episode vector given to the model as one more input).
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Collection, Sequence
 from dataclasses import asdict
 from pathlib import Path
 
@@ -29,6 +29,7 @@ from core.run.interrupt_guard import InterruptGuard
 from core.run.resume import check_same_residuals, resume_point
 from core.run.run_folder import CONFIG, latest_checkpoint, load_run_config
 from core.run.run_status import write_status
+from core.run.settings_check import check_resumed_training
 from dataset.residuals.store import ResidualDataset
 from dataset.residuals.union import open_residual_sets
 
@@ -107,8 +108,10 @@ def train_adapter(
     run_info: dict | None = None,
     log: Callable[[str], None] = print,
     init: str | Path | None = None,
+    given: Collection[str] | None = None,
 ) -> dict:
-    """Train into ``run``; returns the last metrics. ``resume`` continues from its latest.
+    """Train into ``run``; returns the last metrics. ``resume`` continues from its latest,
+    refusing settings of ``cfg`` other than the run's (those in ``given``; None: all).
 
     ``residuals`` may name several residual sets (demonstrations and corrections): they are
     checked for compatibility and trained on as one (``dataset.residuals.union``). ``init``
@@ -140,6 +143,7 @@ def train_adapter(
         saved = load_run_config(run)
         adapter = adapter_config_of(run, saved)
         check_same_residuals(run, saved, manifest, residuals, dims, adapter.to_dict())
+        check_resumed_training(run / CONFIG, saved.get("train"), asdict(cfg), given)
         try:
             cfg = TrainConfig(**{**saved["train"], "steps": cfg.steps, "device": cfg.device})
         except (KeyError, TypeError) as exc:

@@ -22,6 +22,7 @@ from core.partial import partial_path
 from dataset.backbones.registry import make_backbone
 from study.corrections import cli as corrections_cli
 from study.evaluation.eval_result import write_partial_results, write_results
+from study.evaluation.resume_settings import check_eval_resume, eval_settings
 from study.evaluation.settings import TRIAL_LIMIT, EvalSettings, MethodRun
 from study.methods.names import MethodName
 from study.methods.registry import STUDY_METHODS
@@ -61,11 +62,14 @@ def _cmd_eval(args: argparse.Namespace) -> int:
 
     use_torch_threads(args.workers)
     backbone = make_backbone(args.backbone)
+    stored = eval_settings(args, backbone.id)
+    if partial.exists():  # only with --resume (checked above): the same eval, or refused
+        check_eval_resume(partial, stored)
     done = [0]
 
     def keep(result) -> None:
         done[0] = result.trials
-        write_partial_results(result, json_path, args.trials)
+        write_partial_results(result, json_path, args.trials, stored)
 
     def show(outcome, policy) -> None:
         print(

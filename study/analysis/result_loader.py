@@ -20,6 +20,8 @@ from core.errors import InputFileError
 from study.evaluation.eval_result import UNFINISHED
 from teleop.tasks.registry import TASKS
 
+REQUIRED = ("task", "method", "trials", "n_strict", "n_loose")
+
 COST_FIELDS = (
     "demo_seconds",
     "labelling_seconds",
@@ -169,6 +171,9 @@ def parse_entry(path: Path, index: int, item: object) -> ResultEntry:
             f"is set: an unfinished eval ({item.get('trials')} of {planned} trials); "
             "finish it with vtb eval --resume",
         )
+    missing = [k for k in REQUIRED if k not in item]
+    if missing:
+        raise where.fail(", ".join(missing), f"missing: entries need {', '.join(REQUIRED)}")
     task, method = _str(where, item, "task"), _str(where, item, "method")
     if task not in TASKS:
         raise where.fail("task", f"{task!r} is unknown; known: {', '.join(TASKS.names())}")

@@ -26,6 +26,7 @@ from core.errors import ConfigError, InputFileError, require_positive, require_s
 from core.run.atomic_file import write_json_atomic
 from core.run.run_folder import load_run_config
 from core.run.run_status import refuse_unfinished, run_status
+from core.run.settings_check import refuse_changed
 from dataset.backbone import Backbone
 from dataset.export import export
 from dataset.residuals.build import build_residuals
@@ -37,6 +38,18 @@ from study.corrections.record_policy import PolicyRecording, operator_effort, re
 from teleop.tasks.registry import TASKS
 
 STATE_FILE = "dagger.json"
+FLAGS = {
+    "task": "--task",
+    "backbone": "--backbone",
+    "adapter": "--adapter",
+    "episodes": "--episodes",
+    "seed": "--seed",
+    "max_duration": "--limit",
+    "passive_weight": "--passive-weight",
+    "steps": "--steps",
+    "camera": "--camera-size",
+}
+"""The flag of each setting a rerun must share."""
 
 
 def _demo_residuals(adapter: Path, backbone: Backbone) -> tuple[list[Path], ResidualConfig]:
@@ -70,9 +83,9 @@ def _check_state(out: Path, identity: dict) -> dict:
         saved = state["settings"]
     except (OSError, ValueError, KeyError, TypeError) as exc:
         raise InputFileError(path, f"unreadable loop state ({exc})") from None
-    changed = sorted(k for k in identity if saved.get(k) != identity[k])
-    if changed:
-        raise ConfigError(f"{out}: a loop with other settings ({', '.join(changed)}) is there")
+    if not isinstance(saved, dict):
+        raise InputFileError(path, "unreadable loop state (settings is not an object)")
+    refuse_changed(out, saved, identity, flags=FLAGS)
     return state
 
 
@@ -93,8 +106,13 @@ def run_dagger(
     refuse_unfinished(cfg.adapter, "--adapter")
     demos, residual = _demo_residuals(cfg.adapter, backbone)
     residual = replace(residual, passive_weight=cfg.passive_weight)
+    state = _check_state(out, cfg.identity(backbone)) if out.is_dir() else None
     out.mkdir(parents=True, exist_ok=True)
-    state = _check_state(out, cfg.identity(backbone))
+    if state is None or not (out / STATE_FILE).exists():
+        # Stored before the first rollout: a rerun after an interruption in round 1 is
+        # checked against them too, not only one after a finished round.
+        state = {"settings": cfg.identity(backbone), "rounds": []}
+        write_json_atomic(out / STATE_FILE, state)
     previous, corrections = cfg.adapter, []
     quiet = (lambda line: None) if not progress else log
     for r in range(1, cfg.rounds + 1):

@@ -18,13 +18,16 @@ from adapter.checkpoint import load_adapter
 from adapter.model import ResidualAdapter
 from adapter.policy import SlowFastPolicy
 from core.errors import InputFileError, require_positive, require_seed
+from core.partial import partial_path
+from core.run.atomic_file import write_json_atomic
 from core.run.run_folder import load_run_config
 from core.run.run_status import refuse_unfinished
+from core.run.settings_check import read_settings, refuse_changed
 from dataset.backbone import Backbone
 from dataset.residuals.choices import Space
 from dataset.torch_threads import rollout_threads
 from recorder.reader import read_episode
-from recorder.record import RecordedSummary, record_episode, targets
+from recorder.record import RecordedSummary, episode_id, episode_seed, record_episode, targets
 from study.training.train_backbone import refuse_unfinished_backbone
 from teleop.config import CameraConfig, TeleopConfig
 from teleop.operator.shared_control import SharedControl, shared_control
@@ -34,6 +37,10 @@ from teleop.tasks.registry import TASKS
 
 METHOD = "shared-control"
 """The ``source`` of a shared-control recording."""
+
+SETTINGS_FILE = "record_policy.json"
+"""In the output folder: the settings its episodes were recorded with (``--resume`` keeps
+them)."""
 
 
 @dataclass(frozen=True)
@@ -57,6 +64,19 @@ class PolicyRecording:
             "correct": "true" if self.correct else "false",
         }
 
+    def settings(self, seed: int) -> dict:
+        """What a ``--resume`` must share with the recording it continues, keyed by flag."""
+        adapter = None if self.adapter_run is None else str(self.adapter_run.resolve())
+        return {
+            "--task": self.task,
+            "--policy": self.backbone.id,
+            "--adapter": adapter,
+            "--correct": self.correct,
+            "--seed": seed,
+            "--limit": self.max_duration,
+            "--camera-size": f"{self.camera.width}x{self.camera.height}",
+        }
+
 
 def adapter_space(run: Path) -> Space:
     """The action space a residual run was trained in (its manifest)."""
@@ -75,9 +95,12 @@ def record_policy(
     skip_finished: bool = False,
     allow_unfinished: bool = False,
     on_episode: Callable[[RecordedSummary], None] | None = None,
+    log: Callable[[str], None] = print,
 ) -> list[RecordedSummary]:
     """Record ``episodes`` episodes (seeds seed, seed+1, ...) into ``out``; with
-    ``skip_finished`` those already recorded are kept (resuming). Bad input is refused first."""
+    ``skip_finished`` those already recorded are kept and an interrupted one is recorded again
+    (resuming: refused under other settings than ``OUT/record_policy.json`` keeps). Bad input
+    is refused first."""
     task = TASKS.create(job.task)
     require_positive("--episodes", episodes)
     require_seed("--seed", seed)
@@ -89,11 +112,24 @@ def record_policy(
         refuse_unfinished(job.adapter_run, "--adapter", allow_unfinished)
         adapter = load_adapter(job.adapter_run)
         space = adapter_space(job.adapter_run)
+    settings_file = out / SETTINGS_FILE
+    if skip_finished and settings_file.is_file():  # before anything in ``out`` changes
+        refuse_changed(out, read_settings(settings_file) or {}, job.settings(seed))
+    else:
+        targets(out, task.name, seed, episodes, skip_finished)  # refuses leftovers first
     out.mkdir(parents=True, exist_ok=True)
+    if skip_finished:  # the same settings: an interrupted episode is this run's own
+        for i in range(episodes):
+            stale = partial_path(out / f"{episode_id(task.name, episode_seed(seed, i))}.mcap")
+            if stale.exists():
+                log(f"{stale}: an interrupted episode, recorded again")
+                stale.unlink()
+    planned = targets(out, task.name, seed, episodes, skip_finished)
+    write_json_atomic(settings_file, {"settings": job.settings(seed)})
     config = TeleopConfig(max_duration=job.max_duration, camera=job.camera)
     summaries = []
     with rollout_threads():
-        for s, path in targets(out, task.name, seed, episodes, skip_finished):
+        for s, path in planned:
             summaries.append(_record_one(job, task, adapter, space, config, s, path))
             if on_episode is not None:
                 on_episode(summaries[-1])

@@ -82,7 +82,11 @@ def write_results(results: list[EvalResult], path: Path) -> None:
     write_json_atomic(path, [r.to_dict() for r in results])
 
 
-def write_partial_results(result: EvalResult, path: Path, planned: int) -> Path:
-    """The trials done so far, beside the final ``path``, marked unfinished."""
-    entry = {**result.to_dict(), UNFINISHED: {"trials_planned": planned}}
+def write_partial_results(
+    result: EvalResult, path: Path, planned: int, settings: dict | None = None
+) -> Path:
+    """The trials done so far, beside the final ``path``, marked unfinished; with the
+    ``settings`` that a ``--resume`` must share (``study.evaluation.resume_settings``)."""
+    unfinished = {"trials_planned": planned, **({"settings": settings} if settings else {})}
+    entry = {**result.to_dict(), UNFINISHED: unfinished}
     return write_json_atomic(partial_path(path), [entry])

@@ -9,6 +9,7 @@ import json
 from adapter.cli import check_run_output
 from adapter.train_config import TrainConfig
 from core.errors import require_output
+from core.run.settings_check import given_or, given_settings
 from study.training.backbone_train_config import BackboneTrainConfig
 
 # torch, lerobot and the trainings load inside the commands, after the output is checked:
@@ -21,12 +22,18 @@ def _cmd_train_backbone(args: argparse.Namespace) -> int:
     from study.training.train_backbone import train_backbone
 
     use_torch_threads()
+    d = BackboneTrainConfig()
     summary = train_backbone(
         args.root,
         args.out,
         BackboneTrainConfig(
-            steps=args.steps, batch_size=args.batch_size, seed=args.seed, with_force=args.with_force
+            steps=args.steps,
+            batch_size=given_or(args.batch_size, d.batch_size),
+            seed=given_or(args.seed, d.seed),
+            with_force=args.with_force,
         ),
+        given=given_settings(args, {"batch_size": "batch_size", "seed": "seed"})
+        | ({"with_force"} if args.with_force else set()),
         repo_id=args.repo_id,
         progress=not args.quiet,
         resume=args.resume,
@@ -44,8 +51,9 @@ def _cmd_train_privileged(args: argparse.Namespace) -> int:
     metrics = train_privileged_adapter(
         args.residuals,
         args.out,
-        TrainConfig(steps=args.steps, seed=args.seed),
+        TrainConfig(steps=args.steps, seed=given_or(args.seed, 0)),
         hidden=args.hidden,
+        given=given_settings(args, {"seed": "seed"}),
         resume=args.resume,
         progress=not args.quiet,
     )
@@ -62,7 +70,8 @@ def _cmd_train_refiner(args: argparse.Namespace) -> int:
     metrics = train_refiner(
         args.residuals,
         args.out,
-        RefinerTrainConfig(steps=args.steps, seed=args.seed),
+        RefinerTrainConfig(steps=args.steps, seed=given_or(args.seed, 0)),
+        given=given_settings(args, {"seed": "seed"}),
         resume=args.resume,
         progress=not args.quiet,
     )
@@ -80,8 +89,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("root", help="LeRobot dataset made by vtb export")
     p.add_argument("--out", required=True, help="checkpoint folder; must not exist unless --resume")
     p.add_argument("--steps", type=int, default=BackboneTrainConfig().steps)
-    p.add_argument("--batch-size", type=int, default=BackboneTrainConfig().batch_size)
-    p.add_argument("--seed", type=int, default=0)
+    # Defaults are None so that --resume knows which were given (and refuses other values).
+    p.add_argument("--batch-size", type=int, help=f"default {BackboneTrainConfig().batch_size}")
+    p.add_argument("--seed", type=int, help="default 0")
     p.add_argument("--repo-id", default="local/vtb")
     p.add_argument(
         "--with-force",
@@ -106,7 +116,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--out", required=True, help="run folder (must not exist unless --resume)")
     p.add_argument("--steps", type=int, default=TrainConfig().steps)
     p.add_argument("--hidden", help="hidden-parameter table (default RES/hidden.json)")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=int, help="default 0")
     p.add_argument("--resume", action="store_true", help="continue the run in --out")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_cmd_train_privileged)
@@ -117,7 +127,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("residuals", help="residual dataset made by vtb residuals")
     p.add_argument("--out", required=True, help="run folder (must not exist unless --resume)")
     p.add_argument("--steps", type=int, default=3000)
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=int, help="default 0")
     p.add_argument("--resume", action="store_true", help="continue the run in --out")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_cmd_train_refiner)

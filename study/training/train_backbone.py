@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import json
 import shutil
-from collections.abc import Callable
+from collections.abc import Callable, Collection
 from dataclasses import asdict, replace
 from pathlib import Path
 
@@ -28,6 +28,7 @@ from core.errors import ConfigError, InputFileError, OutputExistsError
 from core.partial import partial_path
 from core.run.atomic_file import write_failure
 from core.run.interrupt_guard import InterruptGuard
+from core.run.settings_check import check_resumed_training
 from dataset.backbones.lerobot_policy import SUMMARY
 from dataset.features import ACTION, EFFORT, ENV_STATE, STATE, WRENCH
 from dataset.force_state import (
@@ -129,13 +130,15 @@ def train_backbone(
     progress: bool = True,
     resume: bool = False,
     log: Callable[[str], None] = print,
+    given: Collection[str] | None = None,
 ) -> dict:
-    """Train into ``out`` (new, or continued with ``resume``); returns the summary."""
+    """Train into ``out`` (new, or continued with ``resume``; settings of ``cfg`` other than
+    the run's, those in ``given`` or all, are refused); returns the summary."""
     root, out = Path(root), Path(out)
     if out.exists() and not resume:
         raise OutputExistsError(out)
     if resume:
-        cfg = _resumed_config(out, root, cfg)
+        cfg = _resumed_config(out, root, cfg, given)
     ds = open_dataset(root, repo_id)  # checked before lerobot's policies load (seconds)
     from lerobot.policies.act.configuration_act import ACTConfig
     from lerobot.policies.factory import make_policy, make_pre_post_processors
@@ -224,11 +227,15 @@ def train_backbone(
     return summary
 
 
-def _resumed_config(out: Path, root: Path, cfg: BackboneTrainConfig) -> BackboneTrainConfig:
-    """The run's own configuration with the new step count; it must be this dataset's."""
+def _resumed_config(
+    out: Path, root: Path, cfg: BackboneTrainConfig, given: Collection[str] | None
+) -> BackboneTrainConfig:
+    """The run's own configuration with the new step count; it must be this dataset's, and
+    the settings in ``given`` (None: all) the run's."""
     summary = read_summary(out)
     if summary is None or not (out / TRAIN_STATE).is_dir():
         raise InputFileError(out, "nothing to resume (no vtb_backbone.json and training_state)")
+    check_resumed_training(out / SUMMARY, summary.get("train"), asdict(cfg), given)
     if summary.get("dataset") != str(root.resolve()):
         raise ConfigError(f"--resume: {out} was trained on {summary.get('dataset')}, not {root}")
     if cfg.steps < int(summary["steps"]):

@@ -4,6 +4,7 @@ hidden parameters (``RES/hidden.json``) as one more input. Its ``config.json`` s
 from __future__ import annotations
 
 import json
+from collections.abc import Collection
 from pathlib import Path
 
 import numpy as np
@@ -33,9 +34,10 @@ def train_privileged_adapter(
     embed_dim: int = HIDDEN_EMBED,
     resume: bool = False,
     progress: bool = True,
+    given: Collection[str] | None = None,
 ) -> dict:
     """Train into ``run``; ``hidden`` is the table (default ``RES/hidden.json``, built from the
-    recordings when missing). Returns the last metrics."""
+    recordings when missing); ``given`` as ``train_adapter``'s. Returns the last metrics."""
     residuals, run = Path(residuals), Path(run)
     table = HiddenTable.load(Path(hidden)) if hidden is not None else hidden_table(residuals)
     if resume:
@@ -75,4 +77,5 @@ def train_privileged_adapter(
         model_factory=factory,
         conditioning=table.episodes,
         run_info=info,
+        given=given,
     )

@@ -6,7 +6,7 @@ the steps done) work as for the adapter (``adapter/train.py``).
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Collection
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -28,6 +28,7 @@ from core.run.interrupt_guard import InterruptGuard
 from core.run.resume import check_same_residuals, resume_point
 from core.run.run_folder import CONFIG, latest_checkpoint, load_run_config
 from core.run.run_status import write_status
+from core.run.settings_check import check_resumed_training
 from dataset.residuals.store import ResidualDataset, check_residual_set
 from study.training.refiner import ChunkRefiner, RefinerConfig
 
@@ -77,8 +78,10 @@ def train_refiner(
     resume: bool = False,
     progress: bool = True,
     log: Callable[[str], None] = print,
+    given: Collection[str] | None = None,
 ) -> dict:
-    """Train into ``run`` (new, or continued with ``resume``); returns the last metrics."""
+    """Train into ``run`` (new, or continued with ``resume``: settings of ``cfg`` other than
+    the run's, those in ``given`` or all, are refused); returns the last metrics."""
     residuals, run = Path(residuals), Path(run)
     manifest, stats = check_residual_set(residuals)
     if run.exists() and not resume:
@@ -92,6 +95,7 @@ def train_refiner(
         saved = load_run_config(run)
         model_cfg = refiner_config_of(run, saved)
         check_same_residuals(run, saved, manifest, residuals, dims, model_cfg.to_dict())
+        check_resumed_training(run / CONFIG, saved.get("train"), asdict(cfg), given)
         cfg = RefinerTrainConfig(**{**saved["train"], "steps": cfg.steps})
     else:
         model_cfg = RefinerConfig(**{**(model_cfg or RefinerConfig()).to_dict(), **dims})

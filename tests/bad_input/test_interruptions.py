@@ -98,7 +98,8 @@ def test_interrupted_eval_keeps_its_trials_and_resumes(tmp_path, capsys) -> None
     assert proc.returncode == 130 and str(partial) in line and "--resume" in line
     assert not path.exists()  # nothing that looks complete
     kept = json.loads(partial.read_text())[0]
-    assert kept["unfinished"] == {"trials_planned": 5} and 1 <= kept["trials"] < 5
+    assert kept["unfinished"]["trials_planned"] == 5 and 1 <= kept["trials"] < 5
+    assert kept["unfinished"]["settings"]["--task"] == "flip_rocker_switch"  # --resume checks it
     assert main(["report", str(partial), "--out", str(tmp_path / "t.md")]) == 2
     assert "unfinished" in _one_line(capsys.readouterr().err)
     assert main(argv) == 2  # the partial results are not overwritten without --resume
