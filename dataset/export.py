@@ -39,6 +39,7 @@ from dataset.features import (
     lerobot_features,
 )
 from dataset.force_state import FORCE_STATE_NAMES, PLAIN_STATE_NAMES, state_with_force
+from dataset.lerobot_root import require_dataset
 from dataset.library_noise import library_noise
 from dataset.sources import SourceEntry, read_sources, write_sources
 from dataset.video_codecs import CODECS, Codec
@@ -169,6 +170,8 @@ def export(
     clean_leftovers(root, log)
     if root.exists() and not (root / "meta/info.json").exists():
         raise InputFileError(root, "exists but is not a LeRobot dataset")
+    if root.exists():
+        require_dataset(root)  # appended to whole: a damaged root is refused before any work
     state_names = FORCE_STATE_NAMES if state_with_force else PLAIN_STATE_NAMES
     if root.exists() and (stored := _stored_state_names(root)) != state_names:
         flag = "with" if stored == FORCE_STATE_NAMES else "without"

@@ -7,11 +7,13 @@ from pathlib import Path
 from typing import Any
 
 from core.errors import InputFileError
+from dataset.check_root import check_root
 
 
-def require_dataset(root: str | Path) -> dict[str, Any]:
-    """``root``'s ``meta/info.json``, or one error naming what is wrong; cheap (no lerobot
-    import), so commands check their dataset before any slow import or work."""
+def require_dataset(root: str | Path, *, whole: bool = True) -> dict[str, Any]:
+    """``root``'s ``meta/info.json``, or one error naming what is wrong; no lerobot import, so
+    commands check their dataset before any slow import or work. ``whole`` also checks every
+    file (``dataset.check_root``)."""
     root = Path(root)
     if not root.exists():
         raise InputFileError(root, "no such folder")
@@ -24,12 +26,14 @@ def require_dataset(root: str | Path) -> dict[str, Any]:
         raise InputFileError(info, f"unreadable ({exc})") from None
     if not isinstance(data, dict):
         raise InputFileError(info, "not a LeRobot info record")
+    if whole:
+        check_root(root, data)
     return data
 
 
 def open_dataset(root: str | Path, repo_id: str = "local/vtb"):
     """The ``LeRobotDataset`` at ``root`` (videos decoded with PyAV)."""
-    require_dataset(root)  # before lerobot loads: a bad path is refused at once
+    require_dataset(root)  # before lerobot loads: a bad or half-written root is refused
     from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
     return LeRobotDataset(repo_id, root=Path(root), video_backend="pyav")
