@@ -9,6 +9,7 @@ from pathlib import Path
 
 from core.errors import ConfigError, OutputExistsError
 from core.run.atomic_file import write_text_atomic
+from study.analysis.recipe_table import render_recipes
 from study.analysis.result_loader import load_result_entries
 from study.analysis.stats import mcnemar_exact, wilson_interval
 
@@ -145,4 +146,10 @@ def write_report(
     out = Path(out)
     if out.exists():
         raise OutputExistsError(out)
-    return write_text_atomic(out, render_report(load_results(paths), against))
+    entries = load_results(paths)
+    plain = [e for e in entries if not e.get("recipe")]
+    recipes = [e for e in entries if e.get("recipe")]
+    text = render_report(plain, against) if plain else ""
+    if recipes:  # collection recipes: their own table, paired with the same method at 50 demos
+        text += ("\n" if text else "") + render_recipes(recipes)
+    return write_text_atomic(out, text)

@@ -226,10 +226,10 @@ def _read(path: Path) -> list:
 
 def load_result_entries(paths: list[str | Path]) -> list[ResultEntry]:
     """Entries of every file, in order. Refused, naming the file: a file given twice, a
-    (method, task) given twice, a trial recording that two entries list."""
+    (recipe, method, task) given twice, a trial recording that two entries list."""
     entries: list[ResultEntry] = []
     seen_files: dict[Path, Path] = {}
-    origin: dict[tuple[str, str], Path] = {}
+    origin: dict[tuple[str, str, str], Path] = {}
     trial_owner: dict[Path, tuple[Path, str]] = {}
     for p in map(Path, paths):
         key_file = p.resolve()
@@ -240,10 +240,11 @@ def load_result_entries(paths: list[str | Path]) -> list[ResultEntry]:
         seen_files[key_file] = p
         for index, item in enumerate(_read(p), start=1):
             entry = parse_entry(p, index, item)
-            key = (entry.method, entry.task)
+            key = (entry.recipe or "", entry.method, entry.task)
             if key in origin:
+                recipe = f" of recipe {key[0]}" if key[0] else ""
                 raise InputFileError(
-                    p, f"entry {key[0]}/{key[1]} given twice (also in {origin[key]})"
+                    p, f"entry {key[1]}/{key[2]}{recipe} given twice (also in {origin[key]})"
                 )
             origin[key] = p
             for trial in entry.outcomes:

@@ -42,6 +42,7 @@ def _cmd_record_policy(args: argparse.Namespace) -> int:
         correct=args.correct,
         max_duration=args.limit,
         camera=CameraConfig(width=width, height=height),
+        shadow=args.labeller == "operator",
     )
 
     def show(summary: RecordedSummary) -> None:
@@ -120,6 +121,12 @@ def register(
     )
     p.add_argument("--adapter", help="a train-adapter run folder (default: the backbone alone)")
     p.add_argument("--correct", action="store_true", help="the operator may intervene")
+    p.add_argument(
+        "--labeller",
+        choices=("operator",),
+        help="operator: it labels every frame in shadow (/operator/label) and never takes "
+        "over (simulation only; not with --correct)",
+    )
     p.add_argument("--episodes", type=int, default=1, help="number of episodes (default 1)")
     p.add_argument("--seed", type=int, default=0, help="seed of the first episode (default 0)")
     p.add_argument("--out", required=True, help="output folder (created if missing)")

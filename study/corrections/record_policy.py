@@ -88,6 +88,7 @@ class PolicyRecording:
             "--seed": seed,
             "--limit": self.max_duration,
             "--camera-size": f"{self.camera.width}x{self.camera.height}",
+            "--labeller": "operator" if self.shadow else None,
         }
 
 

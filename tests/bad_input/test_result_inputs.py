@@ -148,7 +148,8 @@ def test_optional_recipe_and_cost_and_relative_or_absolute_files_are_read(tmp_pa
         tmp_path / "b.mcap",
     ]
     assert main(["report", str(path), "--out", str(tmp_path / "t.md")]) == 0
-    assert "50.0 (1/2" in (tmp_path / "t.md").read_text()
+    assert "| demos-only | " in (tmp_path / "t.md").read_text()  # the recipes' table
+    assert "1/2 (" in (tmp_path / "t.md").read_text()
 
 
 @pytest.fixture(scope="module")

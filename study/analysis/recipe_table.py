@@ -9,7 +9,6 @@ success per operator-hour.
 from __future__ import annotations
 
 from study.analysis.stats import mcnemar_exact, wilson_interval
-from study.recipes.cost import RecipeCost
 
 BASELINE_RECIPE = "demos-50"
 """What every recipe is paired against: the study's 50 plain demonstrations."""
@@ -47,7 +46,8 @@ def render_recipes(entries: list[dict], baseline: str = BASELINE_RECIPE) -> str:
         "### Strict success by recipe",
         "",
         "k/n (Wilson 95%, %), loose k/n; then the seeds only this cell won / only the same "
-        f"method at `{baseline}` won, and the exact McNemar p.",
+        f"method at `{baseline}` won, and the exact McNemar p; for a residual method, the "
+        "same against the recipe's own backbone.",
         "",
         head,
         "|" + " --- |" * (len(tasks) + 2),
@@ -61,10 +61,12 @@ def render_recipes(entries: list[dict], baseline: str = BASELINE_RECIPE) -> str:
                     cells.append("-")
                     continue
                 base = by.get((baseline, method, task))
-                cells.append(
-                    f"{_rate(e['n_strict'], e['trials'])}, loose {e['n_loose']}/{e['trials']}"
-                    + _paired(e, base)
-                )
+                cell = f"{_rate(e['n_strict'], e['trials'])}, loose {e['n_loose']}/{e['trials']}"
+                cell += _paired(e, base)
+                backbone = by.get((recipe, "backbone", task))
+                if method != "backbone" and backbone is not None:
+                    cell += "; vs its backbone" + _paired(e, backbone).removeprefix(",")
+                cells.append(cell)
             if any(c != "-" for c in cells):
                 out.append(f"| {recipe} | {method} | " + " | ".join(cells) + " |")
     out += [
@@ -85,12 +87,15 @@ def render_recipes(entries: list[dict], baseline: str = BASELINE_RECIPE) -> str:
             costed = [e for e in cells if "cost" in e]
             if not costed:
                 continue
-            cost = RecipeCost.from_dict(costed[0]["cost"])
+            cost = costed[0]["cost"]
+            seconds = cost["demo_seconds"] + cost["labelling_seconds"]
+            seconds += cost["intervention_seconds"]
+            hours = seconds / 3600.0
             best = max(100 * e["n_strict"] / e["trials"] for e in cells if e["trials"])
-            per_hour = best / cost.operator_hours if cost.operator_hours else float("nan")
+            per_hour = best / hours if hours else float("nan")
             out.append(
-                f"| {recipe} | {task} | {cost.demo_seconds:.0f} | {cost.labelling_seconds:.0f} "
-                f"| {cost.intervention_seconds:.0f} | {cost.thrown_away} "
-                f"| {cost.operator_hours:.2f} | {best:.0f} | {per_hour:.0f} |"
+                f"| {recipe} | {task} | {cost['demo_seconds']:.0f} "
+                f"| {cost['labelling_seconds']:.0f} | {cost['intervention_seconds']:.0f} "
+                f"| {cost['thrown_away']} | {hours:.2f} | {best:.0f} | {per_hour:.0f} |"
             )
     return "\n".join(out) + "\n"

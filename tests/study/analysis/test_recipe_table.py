@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import pytest
 
+from study.analysis.recipe_table import render_recipes
 from study.analysis.stats import mcnemar_exact
 from study.recipes.cost import RecipeCost
-from study.recipes.table import render_recipes
 
 
 def _entry(recipe: str, method: str, wins: list[bool], cost: RecipeCost) -> dict:
@@ -41,7 +41,10 @@ def test_cells_pair_each_recipe_with_the_same_method_at_the_baseline() -> None:
     row = next(line for line in text.splitlines() if line.startswith("| demos-200 | vt-bridge"))
     assert "14/20" in row and "9/0" in row and f"p={mcnemar_exact(9, 0):.2g}" in row
     plain_row = next(line for line in text.splitlines() if line.startswith("| demos-50 | vt-b"))
-    assert "5/20" in plain_row and "p=" not in plain_row  # the baseline is not paired with itself
+    first = plain_row.split("|")[3]
+    assert "5/20" in first and "p=" not in first.split(";")[0]  # not paired with itself
+    # ...but with its own recipe's backbone: 0 seeds only it won, 9 only the backbone won.
+    assert f"vs its backbone 0/9, p={mcnemar_exact(0, 9):.2g}" in first
     cost_row = next(line for line in text.splitlines() if line.startswith("| demos-200 | insert"))
     cells = [c.strip() for c in cost_row.strip("|").split("|")]
     assert cells[2:6] == ["2400", "0", "0", "5"]
