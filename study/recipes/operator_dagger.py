@@ -21,6 +21,7 @@ from pathlib import Path
 
 from core.errors import ConfigError, InputFileError
 from core.run.atomic_file import write_json_atomic
+from core.run.settings_check import refuse_changed
 from dataset.backbones.registry import make_backbone
 from dataset.export import export
 from recorder.reader import episode_files, read_episode
@@ -96,9 +97,8 @@ def _check_state(out: Path, identity: dict) -> dict:
         saved = state["settings"]
     except (OSError, ValueError, KeyError, TypeError) as exc:
         raise InputFileError(path, f"unreadable loop state ({exc})") from None
-    changed = [f"{k} {saved.get(k)!r} -> {v!r}" for k, v in identity.items() if saved.get(k) != v]
-    if changed:
-        raise ConfigError(f"{path}: a loop with other settings is there ({'; '.join(changed)})")
+    flags = {"start": "--from", "max_duration": "--limit"}
+    refuse_changed(out, saved, identity, flags={k: flags.get(k, f"--{k}") for k in identity})
     return state
 
 

@@ -41,7 +41,7 @@ def test_a_round_labels_its_rollouts_retrains_and_resumes(tmp_path: Path) -> Non
     lines.clear()
     again = run_operator_dagger(cfg, tmp_path / "dagger", study, log=lines.append)
     assert again == written and not any("training" in line for line in lines)
-    with pytest.raises(ConfigError, match="episodes 1 -> 2"):
+    with pytest.raises(ConfigError, match="--episodes 1, not 2"):
         run_operator_dagger(replace(cfg, episodes=2), tmp_path / "dagger", study)
 
 
