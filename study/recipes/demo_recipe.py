@@ -70,7 +70,10 @@ def run_demo_recipe(
             DEMO_SEED,
             study.workers,
             TeleopConfig(),
-            lambda s: None,
+            lambda s: log(
+                f"[{recipe.name}] {s.path.name}: strict "
+                f"{'yes' if s.result.success_strict else 'no'}, {s.result.duration:.1f} s"
+            ),
             lambda dt: None,
             skip_finished=True,
             disturb=recipe.disturb,
