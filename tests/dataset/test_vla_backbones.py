@@ -72,7 +72,7 @@ def test_tiny_smolvla_through_residuals_and_a_two_trial_eval(smolvla, exported, 
     (result,) = json.loads(results.read_text())
     assert result["method"] == "backbone" and result["trials"] == 2
     for outcome in result["outcomes"]:
-        ep = read_episode(outcome["file"], images=False)
+        ep = read_episode(results.parent / outcome["file"], images=False)  # relative to it
         assert ep.complete and 0.9 < ep.time[-1] <= 1.0
         assert not np.allclose(ep.q_des[0], ep.q_des[-1])  # the chunk's actions were sent
 

@@ -67,7 +67,7 @@ def test_same_seeds_give_the_same_files_under_either_executor(ray_executor, tmp_
 def test_a_failed_task_is_retried_once_and_completes(ray_executor, tmp_path, fails) -> None:
     path = tmp_path / "pump_bottle_000050.mcap"
     marker = tmp_path / "first_attempt"
-    job = (marker, ("pump_bottle", 50, path, SHORT))
+    job = (marker, ("pump_bottle", 50, path, SHORT, ()))
     [summary] = list(ray_executor.map_unordered(fails, [job]))
     assert marker.exists()  # it did fail once
     assert summary.path == path and read_episode(path, images=False).complete
@@ -78,7 +78,7 @@ def test_a_task_that_always_fails_is_reported_and_leaves_no_complete_file(
     ray_executor, tmp_path
 ) -> None:
     path = tmp_path / "pump_bottle_000060.mcap"
-    job = (tmp_path / "attempted", ("pump_bottle", 60, path, SHORT))
+    job = (tmp_path / "attempted", ("pump_bottle", 60, path, SHORT, ()))
     with pytest.raises(JobsFailed, match="seed 60.*fails by design"):
         list(ray_executor.map_unordered(flaky_jobs.always_fails, [job], label=lambda j: "seed 60"))
     assert not path.exists()

@@ -150,7 +150,7 @@ def test_plain_mcap_reader_decodes_every_topic(recorded) -> None:
                 )
             seen.add(channel.topic)
         metadata = {m.name: m.metadata for m in reader.iter_metadata()}
-    expected = {s.topic.value for s in TOPICS if s.per_sample or s.latched}
+    expected = {s.topic.value for s in TOPICS if (s.per_sample or s.latched) and not s.lazy}
     assert seen == expected - SHARED_CONTROL_TOPICS  # teleoperation: no policy command
     assert metadata["episode"]["task"] == "pump_bottle"
     assert json.loads(metadata["episode"]["success_strict"]) in (True, False)

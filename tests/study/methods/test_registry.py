@@ -78,7 +78,7 @@ def test_vtb_eval_names_each_method_as_the_tables_do(flags, method) -> None:
 
 
 def test_the_committed_results_load_and_name_registered_methods() -> None:
-    files = sorted(RESULTS.rglob("*_eval_*.json"))
+    files = sorted((RESULTS / "study").rglob("eval*.json"))
     assert files
     for path in files:
         for entry in load_results([path]):

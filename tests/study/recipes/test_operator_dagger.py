@@ -16,10 +16,17 @@ from study.recipes.recipe import DemoRecipe
 from tests.study.recipes.test_demo_recipe import TASK, _study
 
 
-def test_a_round_labels_its_rollouts_retrains_and_resumes(tmp_path: Path) -> None:
+@pytest.fixture(scope="module")
+def start(tmp_path_factory) -> Path:
+    """Round 0: a toy demonstration recipe's task folder, shared by the tests here."""
+    root = tmp_path_factory.mktemp("recipes")
+    run_demo_recipe(DemoRecipe(2), TASK, root, _study(2), log=lambda s: None)
+    return root / "demos-2" / TASK
+
+
+def test_a_round_labels_its_rollouts_retrains_and_resumes(start: Path, tmp_path: Path) -> None:
     study = _study(2)
-    run_demo_recipe(DemoRecipe(2), TASK, tmp_path, study, log=lambda s: None)
-    cfg = OperatorDagger(TASK, tmp_path / "demos-2" / TASK, rounds=1, episodes=1, max_duration=1.0)
+    cfg = OperatorDagger(TASK, start, rounds=1, episodes=1, max_duration=1.0)
     lines: list[str] = []
     written = run_operator_dagger(cfg, tmp_path / "dagger", study, log=lines.append)
     assert [p.name for p in written] == [
@@ -45,10 +52,8 @@ def test_a_round_labels_its_rollouts_retrains_and_resumes(tmp_path: Path) -> Non
         run_operator_dagger(replace(cfg, episodes=2), tmp_path / "dagger", study)
 
 
-def test_retraining_one_side_carries_the_other_over(tmp_path: Path) -> None:
+def test_retraining_one_side_carries_the_other_over(start: Path, tmp_path: Path) -> None:
     study = _study(2)
-    run_demo_recipe(DemoRecipe(2), TASK, tmp_path, study, log=lambda s: None)
-    start = tmp_path / "demos-2" / TASK
     cfg = OperatorDagger(TASK, start, 1, 1, Retrain.ADAPTER, max_duration=1.0)
     run_operator_dagger(cfg, tmp_path / "adapter_only", study, log=lambda s: None)
     base = tmp_path / "adapter_only/round_1" / TASK
