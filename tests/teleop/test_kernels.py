@@ -21,4 +21,4 @@ def test_every_module_with_a_kernel_is_listed() -> None:
 
 def test_the_kernels_are_found() -> None:
     names = {d.py_func.__name__ for d in dispatchers()}
-    assert {"_control_step", "dynamics_terms", "_hand_wrench", "_sum_wrenches"} <= names
+    assert {"_control_step", "dynamics_terms", "hand_spring_wrench", "_sum_wrenches"} <= names
