@@ -74,6 +74,9 @@ class Disturbance:
         self.offset = np.zeros(3)
         self.joints = np.zeros(ARM_DOF)
         self._q = np.zeros(self._model.nq)
+        self._damping = DAMPING * np.eye(6)
+        self._twist = np.zeros(6)
+        """Tool-point offset and no rotation: the orientation is held."""
 
     def state(self) -> DisturbanceState:
         return DisturbanceState(self.offset.copy(), self.joints.copy())
@@ -115,6 +118,6 @@ class Disturbance:
         jac = pin.computeFrameJacobian(
             self._model, self._data, self._q, self._frame, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
         )[:, :ARM_DOF]
-        twist = np.concatenate([offset, np.zeros(3)])  # hold the orientation
-        self.joints = jac.T @ np.linalg.solve(jac @ jac.T + DAMPING * np.eye(6), twist)
+        self._twist[:3] = offset
+        self.joints = jac.T @ np.linalg.solve(jac @ jac.T + self._damping, self._twist)
         return self.joints
