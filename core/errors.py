@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import errno
 import math
+import os
+import re
 import signal
 from collections.abc import Iterable
 from pathlib import Path
@@ -53,6 +55,11 @@ class OutputExistsError(VtbError):
     def __init__(self, path: object) -> None:
         self.path = str(path)
         super().__init__(f"{self.path}: output already exists; choose another path or remove it")
+
+
+class EmptyInputError(VtbError):
+    """The input holds nothing to work on: a residual set of correction episodes in which no
+    sample is kept (no frame corrected, and ``--passive-weight 0``)."""
 
 
 class SimulationError(VtbError):
@@ -114,6 +121,19 @@ def require_seed(flag: str, value: int) -> None:
         raise ConfigError(f"{flag} must be 0 or more, got {value}")
 
 
+PLAIN_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.+-]*")
+"""A name that goes into file names and tables: letters, digits and ``_ . + -``, not first."""
+
+
+def require_plain_name(flag: str, value: str) -> None:
+    """A name given on the command line that becomes part of file names (a method's)."""
+    if not PLAIN_NAME.fullmatch(value):
+        raise ConfigError(
+            f"{flag} {value!r}: not a plain name (letters, digits and _ . + -, "
+            "starting with a letter or digit)"
+        )
+
+
 def require_output(
     flag: str, path: str | Path, *, may_exist: bool = False, folder: bool = False
 ) -> Path:
@@ -129,4 +149,32 @@ def require_output(
         raise OutputExistsError(path)
     if folder and path.exists() and not path.is_dir():
         raise ConfigError(f"{flag} {path}: a file, not a folder")
+    require_writable(flag, path)
     return path
+
+
+def require_output_folder(flag: str, path: str | Path) -> Path:
+    """An output folder that is created when missing: neither it nor a folder above may be a
+    file, and the nearest that exists must accept new files (checked before any episode
+    runs, so the refusal names the flag)."""
+    path = Path(path)
+    for p in (path, *path.parents):
+        if p.exists():
+            if not p.is_dir():
+                where = "a file" if p == path else f"{p} is a file"
+                raise ConfigError(f"{flag} {path}: {where}, not a folder")
+            break
+    require_writable(flag, path)
+    return path
+
+
+def require_writable(flag: str, path: str | Path) -> None:
+    """The folder an output is written in (``path`` when it is an existing folder, else the
+    nearest folder above that exists) accepts new files: checked before any work, so a
+    read-only or foreign folder is refused by flag rather than after the first trial."""
+    path = Path(path)
+    where = next(p for p in (path, *path.parents) if p.exists() or p == Path(p.anchor))
+    if where == path and not path.is_dir():
+        where = path.parent
+    if not os.access(where, os.W_OK | os.X_OK):
+        raise ConfigError(f"{flag} {path}: cannot write in {where} (read-only or no permission)")

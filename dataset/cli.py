@@ -53,7 +53,7 @@ def _cmd_residuals(args: argparse.Namespace) -> int:
     )
     require_output("--out", args.out)  # before the backbone loads
     factory, argument = backbone_factory(args.backbone)  # an unknown kind, before the dataset
-    require_dataset(args.root)
+    config.require_corrections(args.root, require_dataset(args.root).get("features", {}))
     from dataset.residuals.build import build_residuals
     from dataset.torch_threads import use_torch_threads
 

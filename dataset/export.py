@@ -10,7 +10,6 @@ With ``state_with_force``, ``observation.state`` also holds the wrench and the e
 
 from __future__ import annotations
 
-import json
 import shutil
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -20,6 +19,8 @@ import numpy as np
 from tqdm import tqdm
 
 from core.errors import ConfigError, InputFileError, VtbError
+from core.run.copy_tree import copy_tree
+from dataset.export_append import require_columns, require_state_layout, stored_features
 from dataset.export_leftovers import BUILDING, REPLACED, clean_leftovers, work_folder
 from dataset.features import (
     ACTION,
@@ -68,25 +69,6 @@ def _image_size(episode: RecordedEpisode) -> tuple[int, int]:
     return h, w
 
 
-def _stored_state_names(root: Path) -> tuple[str, ...]:
-    """The names of ``observation.state`` in an existing dataset's ``meta/info.json``."""
-    try:
-        info = json.loads((root / "meta/info.json").read_text())
-        return tuple(info["features"][STATE]["names"])
-    except (OSError, ValueError, KeyError, TypeError) as exc:
-        raise InputFileError(
-            root / "meta/info.json", f"no observation.state names ({exc})"
-        ) from None
-
-
-def _has_feature(root: Path, key: str) -> bool:
-    """Whether an existing dataset's ``meta/info.json`` has the feature ``key``."""
-    try:
-        return key in json.loads((root / "meta/info.json").read_text())["features"]
-    except (OSError, ValueError, KeyError, TypeError) as exc:
-        raise InputFileError(root / "meta/info.json", f"no features ({exc})") from None
-
-
 def _frames(episode: RecordedEpisode, with_force: bool) -> EpisodeFrames:
     frames = episode_frames(episode)
     if not with_force:
@@ -125,13 +107,13 @@ class Skip:
 
 def _plan(
     files: list[Path], known: set[str], include_incomplete: bool
-) -> tuple[list[Path], list[Skip], set[Path], bool]:
+) -> tuple[list[Path], list[Skip], set[Path], set[Path]]:
     """The files to add, the files left out and why, which of those to add are disturbed
-    demonstrations, and whether any is a policy rollout (shared control or shadow labels)."""
+    demonstrations, and which are policy rollouts (shared control or shadow labels)."""
     chosen: list[Path] = []
     skips: list[Skip] = []
     disturbed: set[Path] = set()
-    shared = False
+    shared: set[Path] = set()
     for path in files:
         try:
             ep = read_episode(path, images=False)
@@ -155,7 +137,8 @@ def _plan(
         chosen.append(path)
         if ep.header is not None and ep.header.disturbance:
             disturbed.add(path)
-        shared = shared or ep.policy_command is not None or ep.label is not None
+        if ep.policy_command is not None or ep.label is not None:
+            shared.add(path)
     return chosen, skips, disturbed, shared
 
 
@@ -193,12 +176,9 @@ def export(
     if root.exists():
         require_dataset(root)  # appended to whole: a damaged root is refused before any work
     state_names = FORCE_STATE_NAMES if state_with_force else PLAIN_STATE_NAMES
-    if root.exists() and (stored := _stored_state_names(root)) != state_names:
-        flag = "with" if stored == FORCE_STATE_NAMES else "without"
-        raise ConfigError(
-            f"{root} holds observation.state of {len(stored)} dims ({flag} force): "
-            f"append {flag} --state-with-force"
-        )
+    features = stored_features(root) if root.exists() else {}
+    if root.exists():
+        require_state_layout(root, features, state_names)
     existing = read_sources(root) if root.exists() else []
     report = ExportReport(root)
 
@@ -210,12 +190,8 @@ def export(
     files = episode_files(inputs)
     known = {e.episode_id for e in existing}
     chosen, skips, disturbed, shared = _plan(files, known, include_incomplete)
-    if existing and disturbed and not _has_feature(root, DISTURBANCE):
-        first = sorted(disturbed)[0]
-        raise ConfigError(
-            f"{first}: a disturbed demonstration, and {root} has no {DISTURBANCE} column "
-            f"({len(disturbed)} such files): export them into a new dataset"
-        )
+    if existing:
+        require_columns(root, features, disturbed, shared)
     if not chosen and not (existing and files):
         raise _nothing_to_export(inputs, skips)
     for entry in skips:
@@ -237,7 +213,7 @@ def export(
             state_with_force=state_with_force,
             progress=progress,
             disturbed=bool(disturbed),
-            shared=shared,
+            shared=bool(shared),
         )
     return report
 
@@ -266,7 +242,7 @@ def _write(
     ds = None
     try:
         if existing:
-            shutil.copytree(root, tmp)
+            copy_tree(root, tmp)
             ds = LeRobotDataset.resume(repo_id, root=tmp, rgb_encoder=encoder, video_backend="pyav")
             size = tuple(ds.meta.features[image_key("left")]["shape"][:2])
         else:
@@ -322,7 +298,7 @@ def _write(
             bar.update(1)
         bar.close()
         ds.finalize()
-        write_sources(tmp, entries)
+        write_sources(tmp, entries, root)
         if root.exists():
             old = work_folder(root, REPLACED)
             root.rename(old)

@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import importlib
 import logging
 import warnings
 from collections.abc import Iterator
@@ -31,9 +32,16 @@ def library_noise(quiet: bool) -> Iterator[None]:
         return
     import datasets
 
+    # The module, which ``datasets.utils`` shadows with its class of the same name.
+    switch = importlib.import_module("datasets.utils.tqdm")
     bars = datasets.is_progress_bar_enabled()
+    pinned = switch.HF_DATASETS_DISABLE_PROGRESS_BARS
     levels = {name: logging.getLogger(name).level for name in LOGGERS}
     datasets.disable_progress_bars()
+    # lerobot wraps its metadata reads in a context that turns the bars back on when it
+    # exits; pinned off, as HF_DATASETS_DISABLE_PROGRESS_BARS=1 pins them at import, they stay
+    # off through ``save_episode``'s "Map" pass.
+    switch.HF_DATASETS_DISABLE_PROGRESS_BARS = True
     for name in LOGGERS:
         logging.getLogger(name).setLevel(logging.ERROR)
     try:
@@ -43,5 +51,6 @@ def library_noise(quiet: bool) -> Iterator[None]:
     finally:
         for name, level in levels.items():
             logging.getLogger(name).setLevel(level)
+        switch.HF_DATASETS_DISABLE_PROGRESS_BARS = pinned
         if bars:
             datasets.enable_progress_bars()

@@ -4,18 +4,25 @@ The authority is the per-frame ``recording_id`` column in the data files, which 
 tools keep (they renumber episodes and drop extra files in ``meta/``). ``meta/vtb_sources.json``
 adds what the column does not hold (the file, completeness, success) for the episodes the last
 ``vtb export`` wrote; LeRobot ignores it. Exports older than the column are read from it alone.
+
+The listing stores each file relative to the dataset root (``{"paths": "root", "episodes":
+[...]}``), so a command run from any folder, or a root moved with its recordings, finds them;
+a listing from before (a bare list) holds them as given to the export and is read as such.
 """
 
 from __future__ import annotations
 
 import json
-from dataclasses import asdict, dataclass
+import os
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
 from core.errors import InputFileError
 from dataset.features import RECORDING_ID
 
 SOURCES_FILE = "meta/vtb_sources.json"
+RELATIVE_TO_ROOT = "root"
+"""The listing's ``paths``: files stored relative to the dataset root."""
 
 
 @dataclass(frozen=True)
@@ -24,7 +31,9 @@ class SourceEntry:
     episode_id: str
     """The recording's identity (``task_seed``)."""
     file: str
-    """The MCAP file it was exported from; empty when only the data column is left."""
+    """The MCAP file it was exported from (usable from the current folder: absolute, or as
+    the export was given it in a listing from before); empty when only the data column is
+    left."""
     complete: bool | None
     success_strict: bool | None
 
@@ -58,9 +67,16 @@ def _listed(root: Path) -> list[SourceEntry] | None:
     if not path.exists():
         return None
     try:
-        return [SourceEntry(**row) for row in json.loads(path.read_text())]
-    except (ValueError, TypeError) as exc:
+        data = json.loads(path.read_text())
+        if isinstance(data, list):  # a listing from before: files as the export was given them
+            return [SourceEntry(**row) for row in data]
+        if data.get("paths") != RELATIVE_TO_ROOT:
+            raise ValueError(f"paths {data.get('paths')!r}, expected {RELATIVE_TO_ROOT!r}")
+        rows = [SourceEntry(**row) for row in data["episodes"]]
+    except (ValueError, TypeError, KeyError, AttributeError) as exc:
         raise InputFileError(path, f"unreadable ({exc})") from None
+    base = root.resolve()
+    return [replace(e, file=os.path.normpath(base / e.file)) if e.file else e for e in rows]
 
 
 def read_sources(root: Path) -> list[SourceEntry]:
@@ -86,6 +102,13 @@ def read_sources(root: Path) -> list[SourceEntry]:
     return out
 
 
-def write_sources(root: Path, entries: list[SourceEntry]) -> None:
-    path = root / SOURCES_FILE
-    path.write_text(json.dumps([asdict(e) for e in entries], indent=1))
+def write_sources(root: Path, entries: list[SourceEntry], final: Path | None = None) -> None:
+    """Write the listing into ``root``, each file relative to ``final`` (where the dataset
+    will live, when it is built elsewhere first; default ``root``)."""
+    base = (final or root).resolve()
+    rows = [
+        asdict(replace(e, file=os.path.relpath(Path(e.file).resolve(), base)) if e.file else e)
+        for e in entries
+    ]
+    data = {"paths": RELATIVE_TO_ROOT, "episodes": rows}
+    (root / SOURCES_FILE).write_text(json.dumps(data, indent=1))

@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from core.errors import ConfigError, require_output
+from core.errors import ConfigError, EmptyInputError, require_output
 from dataset.backbone import Backbone
 from dataset.features import (
     ACTION,
@@ -182,6 +182,7 @@ def build_residuals(
             f"--horizon asks for {config.horizon}"
         )
     ds = open_dataset(root, repo_id)
+    config.require_corrections(root, ds.meta.features)
     sources = read_sources(root)
     tasks = sorted({s.episode_id.rsplit("_", 1)[0] for s in sources}) or ["pump_bottle"]
     kinematics = None
@@ -211,6 +212,11 @@ def build_residuals(
             episodes.append(episode)
             bar.update(1)
         bar.close()
+        if shared and not any(np.isfinite(e.targets[..., 0]).any() for e in episodes):
+            raise EmptyInputError(
+                f"{root}: no sample kept, nothing to train on ({intervened} frames corrected, "
+                f"--passive-weight {config.passive_weight})"
+            )
         stats = residual_stats(episodes)
         manifest = {
             "backbone": backbone.id,

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
 
 from core.errors import ConfigError
 from dataset.contact import ContactDetector
@@ -39,3 +40,15 @@ class ResidualConfig:
             raise ConfigError(f"--latency must be at least 0, got {self.latency}")
         if not 0.0 <= self.passive_weight <= 1.0:
             raise ConfigError(f"--passive-weight must be in [0, 1], got {self.passive_weight}")
+
+    def require_corrections(self, root: Path, features: dict) -> None:
+        """A ``passive_weight`` below 1 thins correction episodes only: on a dataset without
+        the ``intervening`` column it would do nothing, so it is refused, not recorded."""
+        from dataset.features import INTERVENING  # OpenCV and the robot model: not for --help
+
+        if self.passive_weight < 1.0 and INTERVENING not in features:
+            raise ConfigError(
+                f"--passive-weight {self.passive_weight}: {root} has no {INTERVENING} column "
+                "(not an export of corrections), so every frame would be kept; drop "
+                "--passive-weight"
+            )

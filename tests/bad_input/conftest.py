@@ -16,6 +16,7 @@ from core.errors import Interrupted
 from tests.adapter.test_train import SMALL
 from tests.bad_input.refusal import signal_when
 from tests.bad_input.residual_fixture import synthetic_residuals
+from vtb.cli import main
 
 FEW = TrainConfig(steps=3, chunks_per_batch=2, steps_per_chunk=4, eval_every=3, checkpoint_every=3)
 
@@ -65,3 +66,17 @@ def fx(tmp_path_factory) -> SimpleNamespace:
         **{f"res_{k}": v for k, v in copies.items()},
         **{f"run_{k}": v for k, v in runs.items()},
     )
+
+
+@pytest.fixture(scope="session")
+def rollouts(tmp_path_factory) -> SimpleNamespace:
+    """Two tiny policy rollouts under shared control (hold:50, 0.3 s, 32x24 cameras; the
+    operator rides along, never intervening) and an export of the first (``root``)."""
+    base = tmp_path_factory.mktemp("rollouts")
+    rp = base / "rp"
+    argv = ["record-policy", "--policy", "hold:50", "--episodes", "2", "--limit", "0.3"]
+    assert main([*argv, "--camera-size", "32x24", "--out", str(rp)]) == 0
+    first, second = sorted(rp.glob("*.mcap"))
+    root = base / "root"
+    assert main(["export", str(first), "--out", str(root), "--include-incomplete", "--quiet"]) == 0
+    return SimpleNamespace(base=base, folder=rp, first=first, second=second, root=root)

@@ -2,6 +2,7 @@
 
 import json
 import shutil
+from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
@@ -16,6 +17,7 @@ from dataset.backbones.hold import HoldBackbone
 from dataset.residuals.build import build_residuals
 from dataset.residuals.config import ResidualConfig
 from dataset.residuals.store import ResidualEpisode
+from dataset.sources import read_sources
 from recorder.reader import read_episode
 from study.evaluation.evaluate import evaluate
 from study.evaluation.settings import EvalSettings, MethodRun
@@ -44,12 +46,12 @@ def test_hidden_table_comes_from_the_source_recordings(hold_residuals, exported,
     table = hidden_table(hold_residuals)
     assert (hold_residuals / HIDDEN_FILE).is_file()
     assert json.loads((hold_residuals / HIDDEN_FILE).read_text())["privileged"] is True
-    sources = json.loads((exported / "meta/vtb_sources.json").read_text())
-    assert sorted(table.episodes) == [s["episode_index"] for s in sources]
+    sources = read_sources(exported)
+    assert sorted(table.episodes) == [s.episode_index for s in sources]
     for source in sources:
-        hidden = read_episode(source["file"], images=False).header.hidden
+        hidden = read_episode(source.file, images=False).header.hidden
         assert table.names == tuple(hidden)
-        np.testing.assert_allclose(table.episodes[source["episode_index"]], list(hidden.values()))
+        np.testing.assert_allclose(table.episodes[source.episode_index], list(hidden.values()))
     again = HiddenTable.load(hold_residuals / HIDDEN_FILE)
     assert again.names == table.names and again.task == "pump_bottle"
     assert all(np.array_equal(again.episodes[i], v) for i, v in table.episodes.items())
@@ -59,7 +61,7 @@ def test_hidden_table_comes_from_the_source_recordings(hold_residuals, exported,
     root, res = tmp_path / "root", tmp_path / "res"
     shutil.copytree(exported, root)
     res.mkdir()
-    moved = [dict(s, file=str(tmp_path / f"gone_{s['episode_index']}.mcap")) for s in sources]
+    moved = [dict(asdict(s), file=str(tmp_path / f"gone_{s.episode_index}.mcap")) for s in sources]
     (root / "meta/vtb_sources.json").write_text(json.dumps(moved))
     (res / "manifest.json").write_text(
         json.dumps({"source": {"root": str(root)}, "counts": {"episodes": len(sources)}})

@@ -9,6 +9,7 @@ from pathlib import Path
 import pytest
 
 from core.errors import ConfigError
+from dataset.sources import read_sources
 from recorder.reader import read_episode
 from study.recipes.demo_recipe import run_demo_recipe
 from study.recipes.operator_dagger import OperatorDagger, Retrain, run_operator_dagger
@@ -38,7 +39,7 @@ def test_a_round_labels_its_rollouts_retrains_and_resumes(start: Path, tmp_path:
     ep = read_episode(rollout, images=False)
     assert ep.label is not None and len(ep.label) == len(ep)  # a label on every frame
     assert ep.header is not None and ep.header.policy["labeller"] == "operator"
-    sources = json.loads((base / "lerobot/meta/vtb_sources.json").read_text())
+    sources = read_sources(base / "lerobot")
     assert len(sources) >= 2  # demonstrations and the labelled rollout, in one dataset
     assert (base / "backbone").is_dir() and not (base / "backbone").is_symlink()  # retrained
     (entry,) = json.loads(written[1].read_text())
