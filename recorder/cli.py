@@ -9,9 +9,9 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from core.errors import (
-    ConfigError,
     InputFileError,
     require_output,
+    require_output_folder,
     require_positive,
     require_seed,
 )
@@ -28,17 +28,6 @@ if TYPE_CHECKING:
 # building the parser, and so ``vtb --help``, imports none of it.
 
 
-def _require_folder(flag: str, path: Path) -> None:
-    """An output folder that is created when missing: neither it nor a folder above may be a
-    file (checked before any episode runs, so the refusal names the flag)."""
-    for p in (path, *path.parents):
-        if p.exists():
-            if not p.is_dir():
-                where = "a file" if p == path else f"{p} is a file"
-                raise ConfigError(f"{flag} {path}: {where}, not a folder")
-            return
-
-
 def _cmd_record(args: argparse.Namespace) -> int:
     width, height = parse_size(args.camera_size)
     config = TeleopConfig(camera=CameraConfig(width=width, height=height))
@@ -48,7 +37,7 @@ def _cmd_record(args: argparse.Namespace) -> int:
     require_positive("--workers", args.workers)
     disturb = parse_disturb(args.disturb) if args.disturb is not None else ()
     out = Path(args.out)
-    _require_folder("--out", out)
+    require_output_folder("--out", out)
     executor = executor_of(args)  # Ray starts at its first use
     from tqdm import tqdm
 

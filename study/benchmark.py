@@ -36,7 +36,8 @@ from study.methods.backbone import train_backbone_run
 from study.methods.entry import BACKBONE_FOLDER, Method, StudyRun, TrainJob
 from study.methods.names import MethodName, correction_method
 from study.methods.registry import METHODS
-from study.study_config import DEMO_SEED, EVAL_SEED, StudyConfig
+from study.seeds import DEMO_SEED, EVAL_SEED
+from study.study_config import StudyConfig
 from teleop.config import TeleopConfig
 
 

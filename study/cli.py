@@ -14,6 +14,7 @@ from core.errors import (
     Interrupted,
     OutputExistsError,
     require_output,
+    require_plain_name,
     require_positive,
     require_seed,
 )
@@ -46,6 +47,8 @@ def _cmd_eval(args: argparse.Namespace) -> int:
     require_positive("--limit", args.limit)
     if args.latency < 0:
         raise ConfigError(f"--latency must be 0 or more, got {args.latency}")
+    if args.method:
+        require_plain_name("--method", args.method)
     chosen = [args.adapter, args.refiner, args.privileged_adapter, args.expert_at_contact or None]
     if sum(x is not None for x in chosen) > 1:
         raise ConfigError(
@@ -58,6 +61,7 @@ def _cmd_eval(args: argparse.Namespace) -> int:
     if partial.exists() and not args.resume:
         raise OutputExistsError(partial)
     out = require_output("--out", args.out, may_exist=True, folder=True)
+    executor = executor_of(args)  # an unreachable --ray-address, before the backbone loads
     from dataset.torch_threads import use_torch_threads
     from study.evaluation.evaluate import evaluate
 
@@ -92,7 +96,7 @@ def _cmd_eval(args: argparse.Namespace) -> int:
         discard_interrupted=args.resume,
     )
     try:
-        with executor_of(args) as executor:
+        with executor:
             method = _eval_method(args, backbone)
             result = evaluate(method, settings, on_trial=show, on_progress=keep, executor=executor)
     except KeyboardInterrupt as exc:

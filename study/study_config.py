@@ -10,10 +10,7 @@ from study.corrections.dagger_config import DaggerConfig
 from study.evaluation.settings import TRIAL_LIMIT
 from study.methods.names import MethodName
 from study.methods.registry import DEFAULT_METHODS, STUDY_METHODS
-
-DEMO_SEED = 1000
-EVAL_SEED = 100000
-"""Evaluation seeds start far from the demonstration seeds: unseen variations."""
+from study.seeds import require_clear_of_evaluation
 
 
 @dataclass(frozen=True)
@@ -57,10 +54,10 @@ class StudyConfig:
             ("--correction-episodes", self.correction_episodes),
         ):
             require_positive(flag, value)
-        last = DaggerConfig.seed + self.correction_rounds * self.correction_episodes
-        if MethodName.CORRECTIONS in self.methods and last > EVAL_SEED:
-            raise ConfigError(
+        if MethodName.CORRECTIONS in self.methods:
+            require_clear_of_evaluation(
                 f"--correction-rounds {self.correction_rounds} x --correction-episodes "
-                f"{self.correction_episodes}: rollout seeds would reach the evaluation seeds "
-                f"({EVAL_SEED} on)"
+                f"{self.correction_episodes}",
+                DaggerConfig.seed,
+                self.correction_rounds * self.correction_episodes,
             )

@@ -12,7 +12,13 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from core.errors import ConfigError, OutputExistsError, require_positive, require_seed
+from core.errors import (
+    ConfigError,
+    OutputExistsError,
+    require_output_folder,
+    require_positive,
+    require_seed,
+)
 from teleop.devices.keymap import key_map_text
 from teleop.devices.open_device import SPEC_HELP, DeviceKind, DeviceSpec
 from teleop.tasks.registry import TASKS
@@ -32,14 +38,6 @@ GAMEPAD_HELP = (
 )
 
 
-def _require_folder(flag: str, path: Path) -> None:
-    for p in (path, *path.parents):
-        if p.exists():
-            if not p.is_dir():
-                raise ConfigError(f"{flag} {path}: {p} is a file, not a folder")
-            return
-
-
 def _cmd_person(args: argparse.Namespace) -> int:
     spec = DeviceSpec.parse(args.device)
     TASKS.require(args.task)
@@ -48,7 +46,7 @@ def _cmd_person(args: argparse.Namespace) -> int:
     require_positive("--max-duration", args.max_duration)
     out = Path(args.record) if args.record else None
     if out is not None:
-        _require_folder("--record", out)
+        require_output_folder("--record", out)
     if args.calibrate:
         if spec.kind is not DeviceKind.GAMEPAD:
             raise ConfigError("--calibrate is for --device gamepad")

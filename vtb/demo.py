@@ -7,7 +7,7 @@ import shutil
 import time
 from pathlib import Path
 
-from core.errors import OutputExistsError
+from core.errors import OutputExistsError, require_writable
 from core.partial import partial_path
 from teleop.cli import describe
 from teleop.tasks.registry import DEFAULT_TASK, TASKS
@@ -21,6 +21,7 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if out.exists():
         raise OutputExistsError(out)
+    require_writable("--out", out)
     import numpy as np
 
     from recorder.reader import read_episode

@@ -15,13 +15,15 @@ def runs_here(executor: Executor) -> bool:
 
 
 def make_executor(kind: str, workers: int, ray_address: str | None = None) -> Executor:
-    """The executor a command asked for; ``--ray-address`` needs ``--executor ray``."""
+    """The executor a command asked for; ``--ray-address`` needs ``--executor ray`` and must
+    answer now, before the command's first demonstration or trial."""
     kind = ExecutorKind(kind)
     if ray_address is not None and kind is not ExecutorKind.RAY:
         raise ConfigError("--ray-address needs --executor ray")
     if kind is ExecutorKind.RAY:
-        from core.executors.ray_tasks import RayExecutor
+        from core.executors.ray_tasks import RayExecutor, require_reachable
 
+        require_reachable(ray_address)
         return RayExecutor(workers, ray_address)
     return ProcessExecutor(workers)
 

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from core.errors import require_positive
+from core.memory import require_fits
 from dataset.backbone import Backbone, Observation
 from dataset.features import STATE
 
@@ -12,6 +14,9 @@ class HoldBackbone(Backbone):
     """Chunk = H copies of the observed state (7 arm joints and the gripper opening)."""
 
     def __init__(self, horizon: int = 50) -> None:
+        require_positive("hold:H", horizon)
+        # One chunk of H x 8 float64 values is built per prediction.
+        require_fits(f"hold:{horizon}", horizon * 8 * np.dtype(float).itemsize)
         self.horizon = horizon
 
     @property

@@ -26,9 +26,10 @@ def _hold(argument: str) -> Backbone:
     from dataset.backbones.hold import HoldBackbone
 
     try:
-        return HoldBackbone(int(argument) if argument else 50)
+        horizon = int(argument) if argument else 50
     except ValueError:
         raise ConfigError(f"hold:H needs an integer horizon, got {argument!r}") from None
+    return HoldBackbone(horizon)
 
 
 def _build() -> Registry[BackboneFactory]:

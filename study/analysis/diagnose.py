@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from core.errors import ConfigError, InputFileError, OutputExistsError, UnknownNameError
+from core.errors import ConfigError, InputFileError, UnknownNameError, require_output
 from core.run.atomic_file import write_text_atomic
 from recorder.reader import read_episode
 from study.analysis.diagnose_rules import TaskRule, rule_for
@@ -176,11 +176,7 @@ def run_diagnose(trials: list[str | Path], out: str | Path | None = None) -> str
     trial once; return the Markdown and write it to ``out``, which must not exist (checked
     first)."""
     if out is not None:
-        out = Path(out)
-        if out.exists():
-            raise OutputExistsError(out)
-        if not out.parent.is_dir():
-            raise ConfigError(f"--out {out}: no folder {out.parent}")
+        out = require_output("--out", out)
     folders = [p for p in map(Path, trials) if p.is_dir()]
     files = trial_files(list(trials))
     if not files:

@@ -22,7 +22,8 @@ from core.run.atomic_file import write_json_atomic
 from recorder.record import episode_id, episode_seed, record_many
 from study.recipes.cost import RecipeCost, recording_cost
 from study.recipes.recipe import RESULTS, DemoRecipe
-from study.study_config import DEMO_SEED, StudyConfig
+from study.seeds import DEMO_SEED
+from study.study_config import StudyConfig
 from teleop.config import TeleopConfig
 
 

@@ -38,7 +38,8 @@ from study.methods.names import MethodName
 from study.methods.registry import METHODS
 from study.recipes.cost import recording_cost
 from study.recipes.demo_recipe import write_entry
-from study.study_config import EVAL_SEED, StudyConfig
+from study.seeds import require_clear_of_evaluation
+from study.study_config import StudyConfig
 
 STATE_FILE = "operator_dagger.json"
 ROLLOUT_SEED = 50000
@@ -71,12 +72,11 @@ class OperatorDagger:
     def __post_init__(self) -> None:
         if self.rounds < 1 or self.episodes < 1:
             raise ConfigError(f"--rounds and --episodes must be at least 1, got {self.rounds}")
-        last = ROLLOUT_SEED + self.rounds * self.episodes
-        if last > EVAL_SEED:
-            raise ConfigError(
-                f"--rounds {self.rounds} x --episodes {self.episodes}: rollout seeds would "
-                f"reach the evaluation seeds ({EVAL_SEED} on)"
-            )
+        require_clear_of_evaluation(
+            f"--rounds {self.rounds} x --episodes {self.episodes}",
+            ROLLOUT_SEED,
+            self.rounds * self.episodes,
+        )
 
     def identity(self) -> dict:
         return {

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import hashlib
 import os
+import shutil
+import subprocess
 import threading
 import time
 from collections.abc import Callable, Iterator
@@ -15,6 +17,14 @@ from pathlib import Path
 import pytest
 
 from vtb.cli import main
+
+
+def can_unshare() -> bool:
+    """Whether this process may enter a private user and mount namespace (``unshare -rm``),
+    where a test mounts a full or a read-only file system of its own."""
+    if shutil.which("unshare") is None:
+        return False
+    return subprocess.run(["unshare", "-rm", "true"], capture_output=True).returncode == 0
 
 
 def snapshot(*roots: Path) -> dict[str, str]:

@@ -5,20 +5,15 @@ was finished before kept. Skipped where ``unshare -rm`` is not allowed."""
 from __future__ import annotations
 
 import json
-import shutil
 import subprocess
 import sys
 
 import pytest
 
-
-def _can_unshare() -> bool:
-    if shutil.which("unshare") is None:
-        return False
-    return subprocess.run(["unshare", "-rm", "true"], capture_output=True).returncode == 0
+from tests.bad_input.refusal import can_unshare
 
 
-@pytest.mark.skipif(not _can_unshare(), reason="needs unshare -rm to mount a small tmpfs")
+@pytest.mark.skipif(not can_unshare(), reason="needs unshare -rm to mount a small tmpfs")
 def test_full_disk_gives_one_line_and_no_partial_output(fx, tmp_path) -> None:
     full, scratch = tmp_path / "full", tmp_path / "scratch"
     scratch.mkdir()
