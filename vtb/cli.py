@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import signal
 import sys
 
@@ -43,6 +44,20 @@ def _os_problem(exc: OSError) -> str:
     return f"{exc.filename}: {os_error_text(exc)}" if exc.filename else os_error_text(exc)
 
 
+SIGPIPE_EXIT = 128 + signal.SIGPIPE
+"""The exit status of a command whose reader went away (``vtb tasks | head -1``)."""
+
+
+def _reader_gone() -> int:
+    """Stdout's reader closed the pipe: say nothing more. Later writes, the interpreter's own
+    flush at exit included, go to /dev/null instead of raising again (the Python docs' recipe
+    for SIGPIPE)."""
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, sys.stdout.fileno())
+    os.close(devnull)
+    return SIGPIPE_EXIT
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
@@ -53,7 +68,11 @@ def main(argv: list[str] | None = None) -> int:
     except ValueError:  # not the main thread: leave signals alone
         previous = None
     try:
-        return int(args.func(args) or 0)
+        code = int(args.func(args) or 0)
+        sys.stdout.flush()  # a closed pipe shows here, not in the interpreter's exit
+        return code
+    except BrokenPipeError:
+        return _reader_gone()
     except VtbError as exc:
         print(f"vtb {args.command}: error: {exc}", file=sys.stderr)
         return 2

@@ -22,19 +22,30 @@ from dataclasses import replace
 from pathlib import Path
 
 from adapter.train import train_adapter
-from core.errors import ConfigError, InputFileError, require_positive, require_seed
+from core.errors import (
+    ConfigError,
+    EmptyInputError,
+    InputFileError,
+    require_positive,
+    require_seed,
+)
 from core.run.atomic_file import write_json_atomic
 from core.run.run_folder import load_run_config
 from core.run.run_status import refuse_unfinished, run_status
 from core.run.settings_check import refuse_changed
 from dataset.backbone import Backbone
 from dataset.export import export
+from dataset.features import WRENCH_NAMES
+from dataset.library_noise import library_noise
 from dataset.residuals.build import build_residuals
 from dataset.residuals.choices import Space, Target
 from dataset.residuals.config import ResidualConfig
 from recorder.reader import episode_files
 from study.corrections.dagger_config import DaggerConfig
 from study.corrections.record_policy import PolicyRecording, operator_effort, record_policy
+from study.seeds import require_clear_of_evaluation
+from study.training.train_backbone import refuse_unfinished_backbone
+from teleop.robot.panda_model import ARM_JOINTS
 from teleop.tasks.registry import TASKS
 
 STATE_FILE = "dagger.json"
@@ -68,8 +79,17 @@ def _demo_residuals(adapter: Path, backbone: Backbone) -> tuple[list[Path], Resi
             f"--adapter {adapter} was trained on residuals of {manifest.get('backbone')}, "
             f"not of --backbone {backbone.id}"
         )
-    roots = [Path(p) for p in ([given] if isinstance(given, str) else given)]
     target, space, window, horizon = settings
+    # The rollouts' residuals carry the export's force names; a mismatch would only surface
+    # at the first training, after a round of rollouts.
+    names = list(ARM_JOINTS) if space is Space.JOINT else WRENCH_NAMES
+    if manifest.get("force_names") != names:
+        raise ConfigError(
+            f"--adapter {adapter} was trained on residuals whose force_names are "
+            f"{manifest.get('force_names')}, not the exports' {names}: the rollouts' residuals "
+            "could not be mixed with them"
+        )
+    roots = [Path(p) for p in ([given] if isinstance(given, str) else given)]
     residual = ResidualConfig(target, space, int(window), int(horizon), *extra)
     return roots, residual
 
@@ -101,9 +121,16 @@ def run_dagger(
     TASKS.create(cfg.task)
     require_positive("--rounds", cfg.rounds)
     require_positive("--episodes", cfg.episodes)
+    require_positive("--limit", cfg.max_duration)
     require_seed("--seed", cfg.seed)
+    require_clear_of_evaluation(
+        f"--seed {cfg.seed} with --rounds {cfg.rounds} x --episodes {cfg.episodes}",
+        cfg.seed,
+        cfg.rounds * cfg.episodes,
+    )
     ResidualConfig(passive_weight=cfg.passive_weight)  # checks the weight
     refuse_unfinished(cfg.adapter, "--adapter")
+    refuse_unfinished_backbone(backbone.id, False)  # before round_1/ exists
     demos, residual = _demo_residuals(cfg.adapter, backbone)
     residual = replace(residual, passive_weight=cfg.passive_weight)
     state = _check_state(out, cfg.identity(backbone)) if out.is_dir() else None
@@ -134,35 +161,62 @@ def run_dagger(
             skip_finished=True,
         )
         files = episode_files([rollouts], include_partial=False)
-        export(files, root, include_incomplete=True, log=quiet, progress=progress)
-        if not res.exists():
-            build_residuals(root, backbone, res, residual, progress=progress, log=quiet)
-        corrections.append(res)
-        if not (run.exists() and run_status(run).finished):
-            resume = (run / "config.json").is_file()
-            train_adapter(
-                [*demos, *corrections],
-                run,
-                cfg.train,
-                resume=resume,
-                progress=progress,
-                init=None if resume else previous,
-                run_info={"dagger_round": r},
-                log=log,
-            )
+        export(
+            files, root, include_incomplete=True, log=quiet, progress=progress, quiet=not progress
+        )
+        try:
+            if not res.exists():
+                with library_noise(not progress):
+                    build_residuals(root, backbone, res, residual, progress=progress, log=quiet)
+        except EmptyInputError as exc:
+            # Nothing corrected to learn from: this round keeps the previous adapter, and a
+            # rerun comes back here (no residual set or unfinished run left to block it).
+            skipped = f"training skipped, the adapter stays {previous}: {exc}"
+        else:
+            skipped = ""
+            corrections.append(res)
+            _train_round(cfg, demos, corrections, previous, run, r, progress, log)
         interventions, fraction = operator_effort(files)
         row = {
             "round": r,
-            "adapter": str(run),
+            "adapter": str(previous if skipped else run),
             "episodes": len(files),
             "interventions": interventions,
             "intervened_fraction": fraction,
+            **({"skipped": skipped} if skipped else {}),
         }
         state["rounds"] = [x for x in state["rounds"] if x["round"] != r] + [row]
         write_json_atomic(out / STATE_FILE, state)
         log(
             f"round {r}: {len(files)} rollouts, {interventions} interventions, "
-            f"{100 * fraction:.0f}% of the time intervened -> {run}"
+            f"{100 * fraction:.0f}% of the time intervened -> " + (skipped if skipped else str(run))
         )
-        previous = run
+        previous = previous if skipped else run
     return state
+
+
+def _train_round(
+    cfg: DaggerConfig,
+    demos: list[Path],
+    corrections: list[Path],
+    previous: Path,
+    run: Path,
+    r: int,
+    progress: bool,
+    log: Callable[[str], None],
+) -> None:
+    """Train round ``r``'s adapter (or finish its interrupted training) on the demonstrations
+    and every round's corrections so far, from the previous adapter's weights."""
+    if run.exists() and run_status(run).finished:
+        return
+    resume = (run / "config.json").is_file()
+    train_adapter(
+        [*demos, *corrections],
+        run,
+        cfg.train,
+        resume=resume,
+        progress=progress,
+        init=None if resume else previous,
+        run_info={"dagger_round": r},
+        log=log,
+    )
