@@ -172,8 +172,12 @@ def evaluate_the_methods(
     for entry, name, run in plans:
         path = base / f"eval_{name}.json"
         if path.exists():
-            results.append(_load(path, task, name))
-            continue
+            stored = _load(path, task, name)
+            if stored.trials == cfg.trials:
+                results.append(stored)
+                continue
+            # Another --trials: the recorded trials are read back, only the missing ones run.
+            log(f"[{task}] {name}: {stored.trials} trials on record, {cfg.trials} asked")
         for partial in sorted((base / "trials").glob(f"*_{name}.mcap{PARTIAL_SUFFIX}")):
             log(f"[{task}] {partial}: an interrupted trial, discarded and run again")
             partial.unlink()

@@ -1,5 +1,6 @@
 """The study end to end at a toy scale: every stage runs and the tables appear."""
 
+import json
 from dataclasses import replace
 
 import pytest
@@ -50,6 +51,13 @@ def test_tiny_study_writes_the_tables(tmp_path) -> None:
     for method in ("vt-bridge", correction_method(1), correction_method(2)):
         assert f"| {method} |" in text
     assert "| backbone |" not in text  # only what was asked
+    # More trials later: the recorded one is read back and only the second runs.
+    first = json.loads((tmp_path / "study/flip_rocker_switch/eval_backbone.json").read_text())
+    run_study(tmp_path / "study", replace(cfg, methods=("backbone",), trials=2), log=lines.append)
+    (entry,) = json.loads((tmp_path / "study/flip_rocker_switch/eval_backbone.json").read_text())
+    assert entry["trials"] == 2
+    assert entry["outcomes"][0] == first[0]["outcomes"][0]
+    assert any("1 trials on record, 2 asked" in line for line in lines)
 
 
 def test_correction_rollouts_stay_off_the_evaluation_seeds() -> None:
