@@ -94,8 +94,12 @@ def _demo_residuals(adapter: Path, backbone: Backbone) -> tuple[list[Path], Resi
     return roots, residual
 
 
-def _check_state(out: Path, identity: dict) -> dict:
-    path = out / STATE_FILE
+def load_loop_state(
+    out: Path, identity: dict, flags: dict[str, str], state_file: str = STATE_FILE
+) -> dict:
+    """A loop's state in ``out/state_file`` (a fresh one when there is none), refused when its
+    stored settings differ from ``identity`` (``flags`` names each setting's flag)."""
+    path = out / state_file
     if not path.exists():
         return {"settings": identity, "rounds": []}
     try:
@@ -105,7 +109,7 @@ def _check_state(out: Path, identity: dict) -> dict:
         raise InputFileError(path, f"unreadable loop state ({exc})") from None
     if not isinstance(saved, dict):
         raise InputFileError(path, "unreadable loop state (settings is not an object)")
-    refuse_changed(out, saved, identity, flags=FLAGS)
+    refuse_changed(out, saved, identity, flags=flags)
     return state
 
 
@@ -133,7 +137,7 @@ def run_dagger(
     refuse_unfinished_backbone(backbone.id, False)  # before round_1/ exists
     demos, residual = _demo_residuals(cfg.adapter, backbone)
     residual = replace(residual, passive_weight=cfg.passive_weight)
-    state = _check_state(out, cfg.identity(backbone)) if out.is_dir() else None
+    state = load_loop_state(out, cfg.identity(backbone), FLAGS) if out.is_dir() else None
     out.mkdir(parents=True, exist_ok=True)
     if state is None or not (out / STATE_FILE).exists():
         # Stored before the first rollout: a rerun after an interruption in round 1 is

@@ -12,7 +12,6 @@ settings (a rerun with others is refused, naming them) and each round's cost.
 
 from __future__ import annotations
 
-import json
 import os
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -21,7 +20,6 @@ from pathlib import Path
 
 from core.errors import ConfigError, InputFileError
 from core.run.atomic_file import write_json_atomic
-from core.run.settings_check import refuse_changed
 from dataset.backbones.registry import make_backbone
 from dataset.export import export
 from recorder.reader import episode_files, read_episode
@@ -32,6 +30,7 @@ from study.benchmark import (
     train_the_backbone,
     train_the_methods,
 )
+from study.corrections.dagger import load_loop_state
 from study.corrections.record_policy import PolicyRecording, record_policy
 from study.methods.entry import BACKBONE_FOLDER
 from study.methods.names import MethodName
@@ -42,6 +41,8 @@ from study.seeds import require_clear_of_evaluation
 from study.study_config import StudyConfig
 
 STATE_FILE = "operator_dagger.json"
+LOOP_FLAGS = {"start": "--from", "max_duration": "--limit"}
+"""The flag of each stored setting not named ``--<setting>``."""
 ROLLOUT_SEED = 50000
 """Round 1's first rollout; round r uses ROLLOUT_SEED + (r - 1) * episodes on: apart from the
 demonstrations' (1000 on) and the evaluation's (100000 on) seeds."""
@@ -88,20 +89,6 @@ class OperatorDagger:
         }
 
 
-def _check_state(out: Path, identity: dict) -> dict:
-    path = out / STATE_FILE
-    if not path.exists():
-        return {"settings": identity, "rounds": []}
-    try:
-        state = json.loads(path.read_text())
-        saved = state["settings"]
-    except (OSError, ValueError, KeyError, TypeError) as exc:
-        raise InputFileError(path, f"unreadable loop state ({exc})") from None
-    flags = {"start": "--from", "max_duration": "--limit"}
-    refuse_changed(out, saved, identity, flags={k: flags.get(k, f"--{k}") for k in identity})
-    return state
-
-
 def _carry(source: Path, target: Path) -> None:
     """Use round r-1's run in round r (a symbolic link: nothing is trained again)."""
     if not target.exists():
@@ -119,7 +106,9 @@ def run_operator_dagger(
     if not (cfg.start / BACKBONE_FOLDER).is_dir() or not (cfg.start / vt_bridge.folder).is_dir():
         raise InputFileError(cfg.start, "round 0 needs a trained backbone/ and adapter folder")
     out.mkdir(parents=True, exist_ok=True)
-    state = _check_state(out, cfg.identity())
+    identity = cfg.identity()
+    flags = {k: LOOP_FLAGS.get(k, f"--{k}") for k in identity}
+    state = load_loop_state(out, identity, flags, STATE_FILE)
     kept = [p for p in demos if (o := read_episode(p, images=False).outcome) and o.success_strict]
     previous, rollouts, written = cfg.start, [], []
     for r in range(1, cfg.rounds + 1):
