@@ -155,7 +155,8 @@ class Episode:
         """Run the episode at the physics rate, yielding a sample at the sample rate.
 
         It ends when the command source finishes, at ``max_duration``, or, with
-        ``stop_when_strict``, when the strict criterion holds (evaluation trials).
+        ``stop_when_strict``, when the strict criterion holds on the current state
+        (evaluation trials), so the final verdict agrees with the stop.
         ``on_step`` is called after every physics step (validation at 1 kHz).
         """
         cfg = self.config
@@ -188,8 +189,14 @@ class Episode:
                 next_sample = k * steps_per_sample
                 f.check_finite()
                 yield self._sample()
-                if self.source.finished or (stop_when_strict and self.progress.strict):
+                if self.source.finished:
                     break
+                if stop_when_strict and self.progress.strict:
+                    # The verdict may be MONITOR_PERIOD - 1 steps old and the switch's can lapse
+                    # (its tool back on the rocker): stop only on one the final verdict keeps.
+                    self.progress = self.monitor.update(f.data)
+                    if self.progress.strict:
+                        break
         self.progress = self.monitor.finish(f.data)
         self.result = EpisodeResult(
             task=self.task.name,
