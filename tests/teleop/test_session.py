@@ -1,4 +1,5 @@
-"""An episode's physics is driven through its inputs only: replaying them reproduces it."""
+"""An episode: its physics is driven through its inputs only (replaying them reproduces it), and
+a trial stops only on a strict verdict that its final judgement keeps."""
 
 from dataclasses import replace
 
