@@ -165,8 +165,9 @@ def export(
 ) -> ExportReport:
     """Convert recordings into ``root`` (created or appended to); see the module doc. Appending
     keeps the dataset's state layout: ``state_with_force`` must match it. Every check runs
-    before lerobot is imported. ``quiet`` logs only unreadable files and leftovers removed,
-    and silences the libraries (:mod:`dataset.library_noise`)."""
+    before lerobot is imported. Without ``progress`` no bar is drawn, lerobot's own included;
+    ``quiet`` logs only unreadable files and leftovers removed, and silences the libraries
+    (:mod:`dataset.library_noise`)."""
     if codec not in CODECS:
         raise ConfigError(f"unknown codec {codec!r}; known: {', '.join(CODECS)}")
     root = Path(root)
@@ -200,7 +201,7 @@ def export(
         if not quiet:
             log(f"{root}: nothing new to add ({len(existing)} episodes already there)")
         return report
-    with library_noise(quiet):
+    with library_noise(quiet, bars=progress):
         _write(
             root,
             chosen,

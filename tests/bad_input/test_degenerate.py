@@ -1,7 +1,8 @@
 """Degenerate data and the small messages: a correction round with nothing corrected skips
 its training (and a rerun does the same), a residual set with no sample is refused, a file
-too large for the limit is named, ``--quiet`` prints nothing, a reader that goes away ends a
-command quietly, and ``record-policy --resume`` reruns its own interrupted episode."""
+too large for the limit is named, ``--quiet`` prints nothing, an export without progress
+draws no library bar, a reader that goes away ends a command quietly, and
+``record-policy --resume`` reruns its own interrupted episode."""
 
 from __future__ import annotations
 
@@ -94,6 +95,18 @@ def test_quiet_append_prints_nothing(rollouts, tmp_path, capsys) -> None:
     assert main([*argv, "--quiet"]) == 0
     captured = capsys.readouterr()
     assert captured.err == "" and captured.out == "", captured
+
+
+def test_an_export_without_progress_draws_no_bar_of_lerobots(rollouts, tmp_path, capsys) -> None:
+    from dataset.export import export
+
+    root = tmp_path / "root"
+    shutil.copytree(rollouts.root, root)
+    capsys.readouterr()
+    report = export([rollouts.second], root, include_incomplete=True, progress=False)
+    captured = capsys.readouterr()
+    assert "Map" not in captured.err and "examples/s" not in captured.err, captured.err[-2000:]
+    assert len(report.added) == 1
 
 
 class _GoneReader:
