@@ -22,6 +22,9 @@ class BackboneTrainConfig:
     feedforward: int = 512
     encoder_layers: int = 2
     seed: int = 0
+    checkpoint_every: int = 1000
+    """Steps between the checkpoints kept while training (marked unfinished until the last):
+    a run killed outright resumes from the latest; SIGINT and SIGTERM save the steps done."""
     with_force: bool = False
     """The force-backbone baseline: the estimated wrench (6) and external joint torques (7)
     join the joint state in ``observation.state`` (21 dims)."""
@@ -32,4 +35,5 @@ class BackboneTrainConfig:
         require_positive("lr", self.lr)
         for name in ("chunk_size", "dim_model", "heads", "feedforward", "encoder_layers"):
             require_positive(name, getattr(self, name))
+        require_positive("checkpoint_every", self.checkpoint_every)
         require_seed("--seed", self.seed)

@@ -7,8 +7,10 @@ or hidden parameters); chunk size 50. With ``with_force`` (the force-backbone ba
 checkpoint is a plain lerobot policy folder (policy, pre- and post-processors, and
 ``vtb_backbone.json`` with the state's names and the training's progress), used as
 ``lerobot:CKPT`` everywhere else. SIGINT or SIGTERM writes the checkpoint of the steps done,
-marked ``"finished": false``; ``training_state/`` (the optimiser and step) lets ``--resume``
-continue it, and evaluation refuses an unfinished backbone unless told otherwise.
+marked ``"finished": false``, as is the checkpoint kept every ``checkpoint_every`` steps (a
+run killed outright loses no more than those); ``training_state/`` (the optimiser and step)
+lets ``--resume`` continue it, and evaluation refuses an unfinished backbone unless told
+otherwise.
 """
 
 from __future__ import annotations
@@ -175,6 +177,22 @@ def train_backbone(
     pre, post = make_pre_post_processors(act, dataset_stats=stats)
     data = _Chunks(ds, cfg.chunk_size, cfg.with_force)
     optimizer = torch.optim.AdamW(policy.parameters(), lr=cfg.lr, weight_decay=1e-4)
+
+    def summarize(step: int, loss_value: float) -> dict:
+        return {
+            "steps": step,
+            "steps_planned": cfg.steps,
+            "finished": step >= cfg.steps,
+            "final_loss": loss_value,
+            "dataset": str(root.resolve()),
+            "inputs": [STATE, ENV_STATE],
+            "state_names": list(names),
+            "with_force": cfg.with_force,
+            "chunk_size": cfg.chunk_size,
+            "parameters": sum(p.numel() for p in policy.parameters()),
+            "train": asdict(cfg),
+        }
+
     with InterruptGuard() as guard:
         step, loss_value = 0, float("nan")
         if resume:
@@ -204,20 +222,12 @@ def train_backbone(
                 bar.set_postfix(loss=f"{loss_value:.4f}")
                 if step >= cfg.steps or guard.signum is not None:
                     break
+                if step % cfg.checkpoint_every == 0:
+                    _save(out, policy, pre, post, optimizer, summarize(step, loss_value))
+                    if not progress:
+                        log(f"{out}: step {step} of {cfg.steps}, loss {loss_value:.4f}")
         bar.close()
-        summary = {
-            "steps": step,
-            "steps_planned": cfg.steps,
-            "finished": step >= cfg.steps,
-            "final_loss": loss_value,
-            "dataset": str(root.resolve()),
-            "inputs": [STATE, ENV_STATE],
-            "state_names": list(names),
-            "with_force": cfg.with_force,
-            "chunk_size": cfg.chunk_size,
-            "parameters": sum(p.numel() for p in policy.parameters()),
-            "train": asdict(cfg),
-        }
+        summary = summarize(step, loss_value)
         _save(out, policy, pre, post, optimizer, summary)
         if not summary["finished"]:
             guard.raise_if_interrupted(

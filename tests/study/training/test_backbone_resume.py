@@ -1,5 +1,6 @@
 """The embedded backbone: a run interrupted by SIGTERM is kept, marked unfinished, refused by
-``vtb eval`` unless allowed, and ``--resume`` continues it from its step."""
+``vtb eval`` unless allowed, and ``--resume`` continues it from its step; one killed outright
+resumes from its last kept checkpoint."""
 
 import json
 import os
@@ -50,3 +51,25 @@ def test_interrupted_backbone_is_kept_refused_and_resumed(exported, tmp_path, ca
         read_summary(out)["finished"]
         and json.loads((out / "vtb_backbone.json").read_text())["steps"] == 4
     )
+
+
+class _Killed(BaseException):
+    """The process gone without a signal handler running (SIGKILL, a power cut)."""
+
+
+def test_a_run_killed_outright_resumes_from_its_last_kept_checkpoint(exported, tmp_path) -> None:
+    out, cfg = tmp_path / "backbone", BackboneTrainConfig(steps=5, checkpoint_every=2, **TINY)
+
+    def die(line: str) -> None:  # right after the checkpoint of step 4 is in place
+        if "step 4 of 5" in line:
+            raise _Killed
+
+    with pytest.raises(_Killed):
+        train_backbone(exported, out, cfg, progress=False, log=die)
+    kept = read_summary(out)
+    assert kept["steps"] == 4 and kept["finished"] is False
+    assert not (tmp_path / "backbone.partial").exists()
+    lines: list[str] = []
+    done = train_backbone(exported, out, cfg, progress=False, resume=True, log=lines.append)
+    assert done["finished"] and done["steps"] == 5
+    assert lines == [f"{out}: resuming from step 4 of 5"], "no checkpoint logged after the last"
