@@ -2,17 +2,36 @@
 
 Each cell is strict success k/n with its Wilson 95% interval, loose success, and the exact
 McNemar test on the seeds it shares with the same method at the baseline recipe (50 plain
-demonstrations). The cost table gives each recipe's operator time per task and its strict
-success per operator-hour.
+demonstrations). With two plain demonstration counts or more, a scaling table lists each
+method's strict success by count. The cost table gives each recipe's operator time per task
+and its strict success per operator-hour.
 """
 
 from __future__ import annotations
+
+import re
 
 from study.analysis.stats import mcnemar_exact, wilson_interval
 
 BASELINE_RECIPE = "demos-50"
 """What every recipe is paired against: the study's 50 plain demonstrations."""
 TASK_ORDER = ("pump_bottle", "insert_plug", "flip_rocker_switch", "clean_whiteboard")
+PLAIN = "demos"
+"""The family of the plain recipes, ``demos-N``: the scaling table's rows."""
+_NUMBERED = re.compile(r"(?P<family>.+)-r?(?P<count>\d+)")
+
+
+def _family_and_count(recipe: str) -> tuple[str, int]:
+    """``demos-100`` -> (demos, 100); ``dagger-operator-r2`` -> (dagger-operator, 2)."""
+    m = _NUMBERED.fullmatch(recipe)
+    return (m["family"], int(m["count"])) if m else (recipe, 0)
+
+
+def recipe_order(recipe: str, baseline: str = BASELINE_RECIPE) -> tuple:
+    """The baseline first, then the plain recipes by demonstration count, then each other
+    family by its count or round (not ``demos-100`` before ``demos-25``)."""
+    family, count = _family_and_count(recipe)
+    return (recipe != baseline, family != PLAIN, family, count)
 
 
 def _rate(k: int, n: int) -> str:
@@ -38,7 +57,7 @@ def render_recipes(entries: list[dict], baseline: str = BASELINE_RECIPE) -> str:
     """Markdown tables of the entries that name a ``recipe``."""
     rows = [e for e in entries if e.get("recipe")]
     tasks = [t for t in TASK_ORDER if any(e["task"] == t for e in rows)]
-    recipes = sorted({e["recipe"] for e in rows}, key=lambda r: (r != baseline, r))
+    recipes = sorted({e["recipe"] for e in rows}, key=lambda r: recipe_order(r, baseline))
     methods = sorted({e["method"] for e in rows})
     by = {(e["recipe"], e["method"], e["task"]): e for e in rows}
     head = "| recipe | method | " + " | ".join(tasks) + " |"
@@ -69,6 +88,7 @@ def render_recipes(entries: list[dict], baseline: str = BASELINE_RECIPE) -> str:
                 cells.append(cell)
             if any(c != "-" for c in cells):
                 out.append(f"| {recipe} | {method} | " + " | ".join(cells) + " |")
+    out += _scaling(by, tasks, methods)
     out += [
         "",
         "### Operator cost by recipe",
@@ -99,3 +119,26 @@ def render_recipes(entries: list[dict], baseline: str = BASELINE_RECIPE) -> str:
                 f"| {cost['thrown_away']} | {hours:.2f} | {best:.0f} | {per_hour:.0f} |"
             )
     return "\n".join(out) + "\n"
+
+
+def _scaling(by: dict, tasks: list[str], methods: list[str]) -> list[str]:
+    """The demonstration-scaling table (plain recipes only), when two counts or more are in."""
+    counts = sorted({c for (r, _, _) in by for f, c in [_family_and_count(r)] if f == PLAIN})
+    if len(counts) < 2:
+        return []
+    out = [
+        "",
+        "### Strict success by number of plain demonstrations",
+        "",
+        "k/n (Wilson 95%, %); the paired tests are in the table above.",
+        "",
+        "| task | method | " + " | ".join(str(c) for c in counts) + " |",
+        "|" + " --- |" * (len(counts) + 2),
+    ]
+    for task in tasks:
+        for method in methods:
+            cells = [by.get((f"{PLAIN}-{c}", method, task)) for c in counts]
+            if any(e is not None for e in cells):
+                shown = ["-" if e is None else _rate(e["n_strict"], e["trials"]) for e in cells]
+                out.append(f"| {task} | {method} | " + " | ".join(shown) + " |")
+    return out

@@ -60,3 +60,26 @@ def test_entries_without_a_recipe_are_left_out() -> None:
     entry = _entry("demos-50", "backbone", [True], RecipeCost(demo_seconds=10.0))
     del entry["recipe"]
     assert "| demos-50" not in render_recipes([entry])
+
+
+def test_recipes_are_ordered_by_count_and_plain_ones_get_a_scaling_table() -> None:
+    cost = RecipeCost(demo_seconds=60.0)
+    names = ["dagger-operator-r2", "demos-200", "demos-25", "dagger-operator-r1", "demos-50"]
+    names += ["disturb-press0.3-50", "demos-100"]
+    entries = [_entry(n, "backbone", [True, False], cost) for n in names]
+    text = render_recipes(entries)
+    order = [line.split("|")[1].strip() for line in text.splitlines() if "| backbone |" in line]
+    expected = ["demos-50", "demos-25", "demos-100", "demos-200"]
+    expected += ["dagger-operator-r1", "dagger-operator-r2", "disturb-press0.3-50"]
+    assert order[: len(expected)] == expected
+    scaling = text.split("### Strict success by number of plain demonstrations")[1]
+    head = next(line for line in scaling.splitlines() if line.startswith("| task"))
+    assert head == "| task | method | 25 | 50 | 100 | 200 |"
+    row = next(line for line in scaling.splitlines() if line.startswith("| insert_plug"))
+    assert row.count("1/2") == 4 and "disturb" not in scaling.split("###")[0]
+
+
+def test_one_plain_count_gets_no_scaling_table() -> None:
+    cost = RecipeCost(demo_seconds=60.0)
+    entries = [_entry(n, "backbone", [True], cost) for n in ("demos-50", "disturb-press0.3-50")]
+    assert "number of plain demonstrations" not in render_recipes(entries)
