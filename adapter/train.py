@@ -225,6 +225,8 @@ def train_adapter(
             if step % cfg.checkpoint_every == 0 or done:
                 save_checkpoint(run, step, model, optimizer, metrics)
                 write_status(run, step, cfg.steps)
+                if not progress:  # the bar's stand-in in a log
+                    log(f"{run}: step {step} of {cfg.steps}, {_losses(metrics)}")
         bar.close()
         if guard.signum is not None and step < cfg.steps:
             if latest_checkpoint(run) is None or step % cfg.checkpoint_every:
@@ -235,3 +237,9 @@ def train_adapter(
                 "continue with --resume"
             )
     return metrics
+
+
+def _losses(metrics: dict) -> str:
+    """``loss 0.0123, val 0.0456``: the training loss and, where measured, the validation's."""
+    text = f"loss {metrics['train_loss']:.4f}"
+    return text + (f", val {metrics['val_loss']:.4f}" if "val_loss" in metrics else "")

@@ -192,7 +192,12 @@ def evaluate_the_methods(
             resume=True,
         )
         method = MethodRun(entry.name, _backbone_of(entry, base, backbone), run, name)
-        result = evaluate(method, settings, executor=study.executor)
+
+        def show(so_far: EvalResult, name: str = name) -> None:
+            done = f"{so_far.trials} of {cfg.trials} trials"
+            log(f"[{task}] {name}: {done}, {so_far.n_strict} strict so far")
+
+        result = evaluate(method, settings, on_progress=show, executor=study.executor)
         write_json_atomic(path, [result.to_dict(path.parent)])
         results.append(result)
         log(

@@ -150,6 +150,8 @@ def train_refiner(
             if step % cfg.checkpoint_every == 0 or step == cfg.steps:
                 save_checkpoint(run, step, model, optimizer, {"train_loss": loss_value})
                 write_status(run, step, cfg.steps)
+                if not progress:  # the bar's stand-in in a log
+                    log(f"{run}: step {step} of {cfg.steps}, loss {loss_value:.4f}")
         bar.close()
         if guard.signum is not None and step < cfg.steps:
             if latest_checkpoint(run) is None or step % cfg.checkpoint_every:

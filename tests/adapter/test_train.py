@@ -49,8 +49,12 @@ def test_training_reduces_the_loss_and_checkpoints(residuals, tmp_path) -> None:
     first = train_adapter(
         residuals, run, TrainConfig(**{**FAST.__dict__, "steps": 1}), SMALL, progress=False
     )
-    final = train_adapter(residuals, run, FAST, resume=True, progress=False)
+    lines: list[str] = []
+    final = train_adapter(residuals, run, FAST, resume=True, progress=False, log=lines.append)
     assert final["step"] == 60
+    steps = [line for line in lines if ": step " in line]  # the bar's stand-in, per checkpoint
+    assert [line.split(": step ")[1].split(",")[0] for line in steps] == ["30 of 60", "60 of 60"]
+    assert all(", val " in line for line in steps)
     # The loss on fixed batches of the training episodes falls; the validation loss is reported
     # on the held-out episode too (it is noisy with two short episodes, so not asserted).
     assert final["fit_loss"] < 0.6 * first["fit_loss"]

@@ -58,6 +58,7 @@ def test_tiny_study_writes_the_tables(tmp_path) -> None:
     assert entry["trials"] == 2
     assert entry["outcomes"][0] == first[0]["outcomes"][0]
     assert any("1 trials on record, 2 asked" in line for line in lines)
+    assert any("backbone: 2 of 2 trials" in line for line in lines), "each trial is logged"
 
 
 def test_correction_rollouts_stay_off_the_evaluation_seeds() -> None:

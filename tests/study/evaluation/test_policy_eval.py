@@ -150,8 +150,12 @@ def test_refiner_trains_refines_and_runs_in_eval(adapter_run, tmp_path) -> None:
     a0 = torch.randn(2, 50, 8)
     assert torch.equal(untrained.refine(a0, torch.zeros(2, 7)), a0)  # zero-init: identity
     short = train_refiner(res, tmp_path / "r1", RefinerTrainConfig(steps=2), cfg, progress=False)
-    longer = train_refiner(res, tmp_path / "r2", RefinerTrainConfig(steps=120), cfg, progress=False)
+    lines: list[str] = []
+    longer = train_refiner(
+        res, tmp_path / "r2", RefinerTrainConfig(steps=120), cfg, progress=False, log=lines.append
+    )
     assert longer["train_loss"] < short["train_loss"]
+    assert any("step 120 of 120, loss" in line for line in lines), "a log line stands for the bar"
     refiner = load_refiner(tmp_path / "r2")
     refined = refiner.refine(a0, torch.zeros(2, 7))
     assert refined.shape == a0.shape and not torch.equal(refined, a0)
