@@ -5,6 +5,7 @@ step; an interrupted eval keeps its finished trials in ``X.json.partial`` and re
 from __future__ import annotations
 
 import json
+import os
 import signal
 import subprocess
 import sys
@@ -112,18 +113,39 @@ def test_interrupted_eval_keeps_its_trials_and_resumes(tmp_path, capsys) -> None
     assert set(final[0]) == set(kept) - {"unfinished"}
 
 
-def test_sigterm_to_a_real_process(fx, tmp_path) -> None:
-    """The same through the operating system: ``vtb`` as its own process, killed by SIGTERM."""
+FORWARDER = """
+import signal, subprocess, sys, time
+child = subprocess.Popen(sys.argv[1:])
+def forward(signum, frame):
+    time.sleep(0.1)
+    child.send_signal(signum)
+signal.signal(signal.SIGTERM, forward)
+sys.exit(child.wait())
+"""
+"""A parent that forwards SIGTERM to its child a moment later, as ``uv run`` does (sent at the
+same instant, the kernel would merge the two into one pending signal)."""
+
+
+def test_sigterm_to_a_real_process_group(fx, tmp_path) -> None:
+    """The same through the operating system, as a session's end or ``kill -- -PGID`` sends it:
+    ``vtb`` under a forwarding parent, the whole group sent one SIGTERM, so ``vtb`` gets it
+    twice within milliseconds. It is one request: the checkpoint is still written."""
     run = tmp_path / "run"
     argv = [sys.executable, "-m", "vtb.cli", *_train("train-adapter", fx, run, "--steps", "99999")]
-    proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [sys.executable, "-c", FORWARDER, *argv],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
     try:
         while not (run / "config.json").exists() and proc.poll() is None:
             time.sleep(0.02)
-        proc.send_signal(signal.SIGTERM)
+        os.killpg(proc.pid, signal.SIGTERM)
         _, err = proc.communicate(timeout=120)
     finally:
         proc.kill()
     assert proc.returncode == 143, err
-    assert "SIGTERM" in _one_line(err)
+    assert "SIGTERM" in _one_line(err) and "at once" not in err
     assert latest_checkpoint(run) is not None and not run_status(run).finished
