@@ -102,7 +102,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--resume", action="store_true", help="continue an interrupted checkpoint in --out"
     )
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument(
+        "--quiet", action="store_true", help="no progress bar: a line at each checkpoint instead"
+    )
     p.set_defaults(func=_cmd_train_backbone)
     p = sub.add_parser(
         "train-privileged-adapter",
@@ -118,7 +120,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--hidden", help="hidden-parameter table (default RES/hidden.json)")
     p.add_argument("--seed", type=int, help="default 0")
     p.add_argument("--resume", action="store_true", help="continue the run in --out")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument(
+        "--quiet", action="store_true", help="no progress bar: a line at each checkpoint instead"
+    )
     p.set_defaults(func=_cmd_train_privileged)
     p = sub.add_parser(
         "train-refiner",
@@ -129,5 +133,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--steps", type=int, default=3000)
     p.add_argument("--seed", type=int, help="default 0")
     p.add_argument("--resume", action="store_true", help="continue the run in --out")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument(
+        "--quiet", action="store_true", help="no progress bar: a line at each checkpoint instead"
+    )
     p.set_defaults(func=_cmd_train_refiner)
