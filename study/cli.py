@@ -137,10 +137,13 @@ def _eval_method(args: argparse.Namespace, backbone: Backbone) -> MethodRun:
 
 def _cmd_report(args: argparse.Namespace) -> int:
     require_output("--out", args.out)
+    if args.scaling_figure is not None:
+        require_output("--scaling-figure", args.scaling_figure)
     from study.analysis.report import write_report
 
     against = None if args.against is None else tuple(args.against)
-    print(f"wrote {write_report(args.files, args.out, against)}")
+    for path in write_report(args.files, args.out, against, args.scaling_figure):
+        print(f"wrote {path}")
     return 0
 
 
@@ -290,6 +293,12 @@ def register(sub: argparse._SubParsersAction) -> None:
         nargs="+",
         metavar="METHOD",
         help="pair every method against each of these (default: backbone)",
+    )
+    p.add_argument(
+        "--scaling-figure",
+        metavar="PNG",
+        help="also draw strict success against the number of plain demonstrations (recipe "
+        "entries at two counts or more); must not exist",
     )
     p.set_defaults(func=_cmd_report)
     p = sub.add_parser(

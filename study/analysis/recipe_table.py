@@ -21,7 +21,7 @@ PLAIN = "demos"
 _NUMBERED = re.compile(r"(?P<family>.+)-r?(?P<count>\d+)")
 
 
-def _family_and_count(recipe: str) -> tuple[str, int]:
+def family_and_count(recipe: str) -> tuple[str, int]:
     """``demos-100`` -> (demos, 100); ``dagger-operator-r2`` -> (dagger-operator, 2)."""
     m = _NUMBERED.fullmatch(recipe)
     return (m["family"], int(m["count"])) if m else (recipe, 0)
@@ -30,7 +30,7 @@ def _family_and_count(recipe: str) -> tuple[str, int]:
 def recipe_order(recipe: str, baseline: str = BASELINE_RECIPE) -> tuple:
     """The baseline first, then the plain recipes by demonstration count, then each other
     family by its count or round (not ``demos-100`` before ``demos-25``)."""
-    family, count = _family_and_count(recipe)
+    family, count = family_and_count(recipe)
     return (recipe != baseline, family != PLAIN, family, count)
 
 
@@ -123,7 +123,7 @@ def render_recipes(entries: list[dict], baseline: str = BASELINE_RECIPE) -> str:
 
 def _scaling(by: dict, tasks: list[str], methods: list[str]) -> list[str]:
     """The demonstration-scaling table (plain recipes only), when two counts or more are in."""
-    counts = sorted({c for (r, _, _) in by for f, c in [_family_and_count(r)] if f == PLAIN})
+    counts = sorted({c for (r, _, _) in by for f, c in [family_and_count(r)] if f == PLAIN})
     if len(counts) < 2:
         return []
     out = [

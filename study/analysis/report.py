@@ -141,15 +141,30 @@ def render_report(entries: list[dict], against: tuple[str, ...] | None = None) -
 
 
 def write_report(
-    paths: list[str | Path], out: str | Path, against: tuple[str, ...] | None = None
-) -> Path:
+    paths: list[str | Path],
+    out: str | Path,
+    against: tuple[str, ...] | None = None,
+    figure: str | Path | None = None,
+) -> list[Path]:
+    """The tables into ``out`` and, with ``figure``, the demonstration-scaling figure; both
+    outputs and the entries are checked before either is written. Returns what was written."""
     out = Path(out)
-    if out.exists():
-        raise OutputExistsError(out)
+    for path in (out, figure):
+        if path is not None and Path(path).exists():
+            raise OutputExistsError(Path(path))
     entries = load_results(paths)
+    if figure is not None:
+        from study.analysis.scaling_figure import require_scaling
+
+        require_scaling(entries, Path(figure))
     plain = [e for e in entries if not e.get("recipe")]
     recipes = [e for e in entries if e.get("recipe")]
     text = render_report(plain, against) if plain else ""
     if recipes:  # collection recipes: their own table, paired with the same method at 50 demos
         text += ("\n" if text else "") + render_recipes(recipes)
-    return write_text_atomic(out, text)
+    written = [write_text_atomic(out, text)]
+    if figure is not None:
+        from study.analysis.scaling_figure import plot_scaling
+
+        written.append(plot_scaling(recipes, Path(figure)))
+    return written

@@ -110,7 +110,7 @@ def test_report_renders_both_tables(tmp_path) -> None:
     assert "| backbone | 6.7 (1/15, 1.2-29.8) | - | 6.7 |" in text  # rho of 1/15; no plug entry
     src = tmp_path / "r.json"
     src.write_text(json.dumps(entries))
-    out = write_report([src], tmp_path / "tables.md")
+    (out,) = write_report([src], tmp_path / "tables.md")
     assert out.read_text() == text
     bad = tmp_path / "bad.json"
     bad.write_text('{"task": "pump_bottle"}')
