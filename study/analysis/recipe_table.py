@@ -138,7 +138,7 @@ def _scaling(by: dict, tasks: list[str], methods: list[str]) -> list[str]:
     for task in tasks:
         for method in methods:
             cells = [by.get((f"{PLAIN}-{c}", method, task)) for c in counts]
-            if any(e is not None for e in cells):
+            if sum(e is not None for e in cells) >= 2:  # one count is no curve
                 shown = ["-" if e is None else _rate(e["n_strict"], e["trials"]) for e in cells]
                 out.append(f"| {task} | {method} | " + " | ".join(shown) + " |")
     return out

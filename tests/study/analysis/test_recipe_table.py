@@ -67,7 +67,7 @@ def test_recipes_are_ordered_by_count_and_plain_ones_get_a_scaling_table() -> No
     names = ["dagger-operator-r2", "demos-200", "demos-25", "dagger-operator-r1", "demos-50"]
     names += ["disturb-press0.3-50", "demos-100"]
     entries = [_entry(n, "backbone", [True, False], cost) for n in names]
-    text = render_recipes(entries)
+    text = render_recipes([*entries, _entry("demos-50", "vt-bridge", [True], cost)])
     order = [line.split("|")[1].strip() for line in text.splitlines() if "| backbone |" in line]
     expected = ["demos-50", "demos-25", "demos-100", "demos-200"]
     expected += ["dagger-operator-r1", "dagger-operator-r2", "disturb-press0.3-50"]
@@ -77,6 +77,7 @@ def test_recipes_are_ordered_by_count_and_plain_ones_get_a_scaling_table() -> No
     assert head == "| task | method | 25 | 50 | 100 | 200 |"
     row = next(line for line in scaling.splitlines() if line.startswith("| insert_plug"))
     assert row.count("1/2") == 4 and "disturb" not in scaling.split("###")[0]
+    assert "| vt-bridge |" not in scaling.split("###")[0], "a method at one count has no row"
 
 
 def test_one_plain_count_gets_no_scaling_table() -> None:
