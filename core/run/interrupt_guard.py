@@ -5,7 +5,10 @@ Inside ``with InterruptGuard() as guard`` the first SIGINT or SIGTERM only sets
 raises ``Interrupted`` (``vtb`` exits 130 or 143). A second signal stops at once, unless it
 comes within ``SAME_REQUEST_S`` of the first: a SIGTERM sent to a whole process group reaches
 ``vtb`` directly and again through ``uv run``, which forwards it, and that one request must not
-cost the checkpoint. Outside the main thread (where Python cannot install handlers) the guard
+cost the checkpoint. After a signal the guard keeps its handlers until that window has passed,
+so an echo that arrives while the loop is already leaving is still swallowed rather than
+meeting the default action, which would kill the process by the signal instead of its exit
+code. Outside the main thread (where Python cannot install handlers) the guard
 does nothing.
 """
 
@@ -43,6 +46,8 @@ class InterruptGuard:
         return self
 
     def __exit__(self, *exc: object) -> None:
+        if self.signum is not None and self._previous:
+            time.sleep(max(0.0, SAME_REQUEST_S - (time.monotonic() - self._first)))
         for s, handler in self._previous.items():
             signal.signal(s, handler)
         self._previous.clear()

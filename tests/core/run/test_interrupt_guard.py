@@ -3,7 +3,10 @@ is still one, and a second request later stops at once."""
 
 from __future__ import annotations
 
+import os
 import signal
+import threading
+import time
 
 import pytest
 
@@ -36,3 +39,19 @@ def test_the_handlers_are_restored() -> None:
     with InterruptGuard():
         assert signal.getsignal(signal.SIGTERM) is not before
     assert signal.getsignal(signal.SIGTERM) is before
+
+
+def test_an_echo_after_the_loop_has_left_is_still_swallowed(monkeypatch) -> None:
+    """The forwarded copy may arrive after the checkpoint is written and the guard is leaving;
+    it must not reach the handler underneath (by default, death by the signal)."""
+    seen: list[int] = []
+    monkeypatch.setattr(interrupt_guard, "SAME_REQUEST_S", 0.3)
+    previous = signal.signal(signal.SIGTERM, lambda signum, frame: seen.append(signum))
+    try:
+        with InterruptGuard() as guard:
+            signal.raise_signal(signal.SIGTERM)
+            threading.Timer(0.1, os.kill, (os.getpid(), signal.SIGTERM)).start()
+        time.sleep(0.2)  # long enough for the echo to have landed either way
+        assert guard.signum == signal.SIGTERM and seen == []
+    finally:
+        signal.signal(signal.SIGTERM, previous)
