@@ -42,6 +42,7 @@ for stage in "${stages[@]}"; do
     plain-50)  # every method: DAgger's round 0, and the study's cell run again
       for t in "${tasks[@]}"; do vtb recipe --task "$t" --demos 50 --out "$out"; done ;;
     dagger)
+      mkdir -p "$out/dagger-operator"  # vtb dagger --out wants its parent to exist
       for t in "${tasks[@]}"; do
         vtb recipe --task "$t" --demos 50 --out "$out"  # round 0 (skipped when there)
         vtb dagger --labeller operator --task "$t" --from "$out/demos-50/$t" --retrain both \
