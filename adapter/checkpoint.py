@@ -2,7 +2,8 @@
 
 RUN/config.json                      adapter config, training config, residual manifest,
                                      status (steps done of steps planned: core.run.run_status)
-RUN/checkpoints/step_NNNNNNN/        model.safetensors, optimizer.safetensors, state.json
+RUN/checkpoints/step_NNNNNNN/        model.safetensors, optimizer.safetensors, state.json,
+                                     random_state.json (core.run.random_state)
 RUN/latest.json                      which checkpoint is the newest
 
 A checkpoint is built in ``step_NNNNNNN.partial`` and renamed when whole, and ``latest.json``
@@ -25,18 +26,25 @@ from adapter.model import ResidualAdapter
 from core.errors import ConfigError, InputFileError
 from core.partial import partial_path
 from core.run.atomic_file import write_failure, write_json_atomic
+from core.run.random_state import RandomState
 from core.run.run_folder import CONFIG, LATEST, latest_checkpoint, load_run_config
 
 
 def save_checkpoint(
-    run: Path, step: int, model: nn.Module, optimizer: torch.optim.Optimizer, state: dict
+    run: Path,
+    step: int,
+    model: nn.Module,
+    optimizer: torch.optim.Optimizer,
+    state: dict,
+    random: RandomState | None = None,
 ) -> Path:
-    """Write one checkpoint atomically and point ``latest.json`` at it. On failure (a full
-    disk) nothing of it is left and the previous checkpoints stay."""
+    """Write one checkpoint atomically and point ``latest.json`` at it (with the loop's
+    ``random`` streams, for a bitwise resume). On failure (a full disk) nothing of it is left
+    and the previous checkpoints stay."""
     folder = run / "checkpoints" / f"step_{step:07d}"
     tmp = partial_path(folder)
     try:
-        _write_checkpoint(tmp, step, model, optimizer, state)
+        _write_checkpoint(tmp, step, model, optimizer, state, random)
     except BaseException as exc:  # an interrupt too: never a half-written folder
         shutil.rmtree(tmp, ignore_errors=True)
         failure = write_failure(tmp.with_name(folder.name), exc)
@@ -50,7 +58,12 @@ def save_checkpoint(
 
 
 def _write_checkpoint(
-    tmp: Path, step: int, model: nn.Module, optimizer: torch.optim.Optimizer, state: dict
+    tmp: Path,
+    step: int,
+    model: nn.Module,
+    optimizer: torch.optim.Optimizer,
+    state: dict,
+    random: RandomState | None,
 ) -> None:
     shutil.rmtree(tmp, ignore_errors=True)
     tmp.mkdir(parents=True)
@@ -58,12 +71,18 @@ def _write_checkpoint(
         {k: v.detach().contiguous() for k, v in model.state_dict().items()},
         tmp / "model.safetensors",
     )
-    save_optimizer(tmp, optimizer, {"step": step, **state})
+    save_optimizer(tmp, optimizer, {"step": step, **state}, random)
 
 
-def save_optimizer(folder: Path, optimizer: torch.optim.Optimizer, state: dict) -> None:
-    """``optimizer.safetensors`` (its tensors), ``optimizer.json`` (the rest) and
-    ``state.json`` (``state``: the step and metrics) into ``folder``; see ``load_optimizer``."""
+def save_optimizer(
+    folder: Path,
+    optimizer: torch.optim.Optimizer,
+    state: dict,
+    random: RandomState | None = None,
+) -> None:
+    """``optimizer.safetensors`` (its tensors), ``optimizer.json`` (the rest), ``state.json``
+    (``state``: the step and metrics) and, given ``random``, ``random_state.json`` into
+    ``folder``; see ``load_optimizer``."""
     opt = optimizer.state_dict()
     tensors, meta = {}, {"param_groups": opt["param_groups"], "state": {}}
     for pid, pstate in opt["state"].items():
@@ -76,6 +95,8 @@ def save_optimizer(folder: Path, optimizer: torch.optim.Optimizer, state: dict) 
     save_file(tensors, folder / "optimizer.safetensors")
     (folder / "optimizer.json").write_text(json.dumps(meta))
     (folder / "state.json").write_text(json.dumps(state, indent=1))
+    if random is not None:
+        random.save(folder)
 
 
 def adapter_config_of(run: Path, config: dict) -> AdapterConfig:

@@ -26,6 +26,7 @@ from adapter.train_config import TrainConfig
 from core.errors import ConfigError, InputFileError, OutputExistsError
 from core.run.atomic_file import write_json_atomic
 from core.run.interrupt_guard import InterruptGuard
+from core.run.random_state import RandomState
 from core.run.resume import check_same_residuals, resume_point
 from core.run.run_folder import CONFIG, latest_checkpoint, load_run_config
 from core.run.run_status import write_status
@@ -170,13 +171,14 @@ def train_adapter(
         load_weights(model, latest_checkpoint(Path(init)))  # checked by _init_config
     model.to(cfg.device)
     optimizer = torch.optim.AdamW(model.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
-    start, metrics = 0, {}
+    start, metrics, random = 0, {}, None
     if resume:
         start, metrics = resume_point(run, cfg.steps, log)
         folder = latest_checkpoint(run)
         if folder is not None:
             load_weights(model, folder)
             load_optimizer(folder, optimizer)
+            random = RandomState.load(folder)
         if start >= cfg.steps:
             write_status(run, start, cfg.steps)
             return metrics
@@ -202,6 +204,8 @@ def train_adapter(
         batcher = ChunkBatcher(
             train_data, cfg.chunks_per_batch, cfg.steps_per_chunk, cfg.seed + start, conditioning
         )
+        if random is not None:  # draw on as the uninterrupted run would
+            random.restore(numpy_rng=batcher.rng)
         bar = tqdm(total=cfg.steps, initial=start, desc="train-adapter", disable=not progress)
         step = start
         model.train()
@@ -223,14 +227,15 @@ def train_adapter(
                     val = evaluate(model, val_data, cfg, conditioning)
                     metrics.update({f"val_{k}": v for k, v in val.items()})
             if step % cfg.checkpoint_every == 0 or done:
-                save_checkpoint(run, step, model, optimizer, metrics)
+                save_checkpoint(run, step, model, optimizer, metrics, _random(batcher))
                 write_status(run, step, cfg.steps)
                 if not progress:  # the bar's stand-in in a log
                     log(f"{run}: step {step} of {cfg.steps}, {_losses(metrics)}")
         bar.close()
         if guard.signum is not None and step < cfg.steps:
             if latest_checkpoint(run) is None or step % cfg.checkpoint_every:
-                save_checkpoint(run, step, model, optimizer, {**metrics, "interrupted": True})
+                state = {**metrics, "interrupted": True}
+                save_checkpoint(run, step, model, optimizer, state, _random(batcher))
             write_status(run, step, cfg.steps)
             guard.raise_if_interrupted(
                 f"{run}: checkpoint of step {step} of {cfg.steps} kept, marked unfinished; "
@@ -243,3 +248,7 @@ def _losses(metrics: dict) -> str:
     """``loss 0.0123, val 0.0456``: the training loss and, where measured, the validation's."""
     text = f"loss {metrics['train_loss']:.4f}"
     return text + (f", val {metrics['val_loss']:.4f}" if "val_loss" in metrics else "")
+
+
+def _random(batcher: ChunkBatcher) -> RandomState:
+    return RandomState.capture(numpy_rng=batcher.rng)

@@ -8,9 +8,9 @@ checkpoint is a plain lerobot policy folder (policy, pre- and post-processors, a
 ``vtb_backbone.json`` with the state's names and the training's progress), used as
 ``lerobot:CKPT`` everywhere else. SIGINT or SIGTERM writes the checkpoint of the steps done,
 marked ``"finished": false``, as is the checkpoint kept every ``checkpoint_every`` steps (a
-run killed outright loses no more than those); ``training_state/`` (the optimiser and step)
-lets ``--resume`` continue it, and evaluation refuses an unfinished backbone unless told
-otherwise.
+run killed outright loses no more than those); ``training_state/`` (the optimiser, the step and
+the random streams, ``core.run.random_state``) lets ``--resume`` continue it bitwise as if it
+had never stopped, and evaluation refuses an unfinished backbone unless told otherwise.
 """
 
 from __future__ import annotations
@@ -30,6 +30,7 @@ from core.errors import ConfigError, InputFileError, OutputExistsError
 from core.partial import partial_path
 from core.run.atomic_file import write_failure
 from core.run.interrupt_guard import InterruptGuard
+from core.run.random_state import RandomState
 from core.run.settings_check import check_resumed_training
 from dataset.backbones.lerobot_policy import SUMMARY
 from dataset.features import ACTION, EFFORT, ENV_STATE, STATE, WRENCH
@@ -194,23 +195,38 @@ def train_backbone(
         }
 
     with InterruptGuard() as guard:
-        step, loss_value = 0, float("nan")
+        step, loss_value, random = 0, float("nan"), None
         if resume:
             load_weights(policy, out)
             state = load_optimizer(out / TRAIN_STATE, optimizer)
             step, loss_value = int(state["step"]), float(state.get("final_loss", "nan"))
+            random = RandomState.load(out / TRAIN_STATE)
             log(f"{out}: resuming from step {step} of {cfg.steps}")
+        gen = torch.Generator().manual_seed(cfg.seed + step)
+        skip = 0
+        if random is not None:
+            # the epoch in progress, reshuffled as it was, minus its drawn batches
+            random.restore(generator=gen)
+            skip = random.drawn
         loader = torch.utils.data.DataLoader(
             data,
             batch_size=cfg.batch_size,
             shuffle=True,
-            generator=torch.Generator().manual_seed(cfg.seed + step),
+            generator=gen,
             drop_last=len(data) > cfg.batch_size,
         )
         policy.train()
         bar = tqdm(total=cfg.steps, initial=step, desc="train-backbone", disable=not progress)
+        epoch, drawn = gen.get_state(), skip
         while step < cfg.steps and guard.signum is None:
+            epoch, drawn = gen.get_state(), 0
             for batch in loader:
+                drawn += 1
+                if skip:
+                    skip -= 1
+                    if random is not None and not skip:
+                        random.restore()  # dropout's stream as at the checkpoint
+                    continue
                 loss, _ = policy.forward(pre(batch))
                 optimizer.zero_grad()
                 loss.backward()
@@ -223,12 +239,13 @@ def train_backbone(
                 if step >= cfg.steps or guard.signum is not None:
                     break
                 if step % cfg.checkpoint_every == 0:
-                    _save(out, policy, pre, post, optimizer, summarize(step, loss_value))
+                    random = RandomState.capture(epoch, drawn=drawn)
+                    _save(out, policy, pre, post, optimizer, summarize(step, loss_value), random)
                     if not progress:
                         log(f"{out}: step {step} of {cfg.steps}, loss {loss_value:.4f}")
         bar.close()
         summary = summarize(step, loss_value)
-        _save(out, policy, pre, post, optimizer, summary)
+        _save(out, policy, pre, post, optimizer, summary, RandomState.capture(epoch, drawn=drawn))
         if not summary["finished"]:
             guard.raise_if_interrupted(
                 f"{out}: checkpoint of step {step} of {cfg.steps} kept, marked unfinished; "
@@ -256,9 +273,17 @@ def _resumed_config(
         raise InputFileError(out / SUMMARY, f"no training configuration ({exc})") from None
 
 
-def _save(out: Path, policy, pre, post, optimizer: torch.optim.Optimizer, summary: dict) -> None:
-    """The lerobot checkpoint, the summary and the training state, built beside ``out`` and
-    moved into place whole (replacing an unfinished one)."""
+def _save(
+    out: Path,
+    policy,
+    pre,
+    post,
+    optimizer: torch.optim.Optimizer,
+    summary: dict,
+    random: RandomState,
+) -> None:
+    """The lerobot checkpoint, the summary and the training state (with the loop's ``random``
+    streams), built beside ``out`` and moved into place whole (replacing an unfinished one)."""
     tmp = partial_path(out)
     shutil.rmtree(tmp, ignore_errors=True)
     try:
@@ -266,7 +291,7 @@ def _save(out: Path, policy, pre, post, optimizer: torch.optim.Optimizer, summar
         pre.save_pretrained(tmp)
         post.save_pretrained(tmp)
         (tmp / TRAIN_STATE).mkdir()
-        save_optimizer(tmp / TRAIN_STATE, optimizer, {"step": summary["steps"], **summary})
+        save_optimizer(tmp / TRAIN_STATE, optimizer, {"step": summary["steps"], **summary}, random)
         (tmp / SUMMARY).write_text(json.dumps(summary, indent=1))
     except BaseException as exc:  # an interrupt or a full disk: nothing half-written stays
         shutil.rmtree(tmp, ignore_errors=True)

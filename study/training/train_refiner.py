@@ -25,6 +25,7 @@ from core.errors import (
 )
 from core.run.atomic_file import write_json_atomic
 from core.run.interrupt_guard import InterruptGuard
+from core.run.random_state import RandomState
 from core.run.resume import check_same_residuals, resume_point
 from core.run.run_folder import CONFIG, latest_checkpoint, load_run_config
 from core.run.run_status import write_status
@@ -109,13 +110,14 @@ def train_refiner(
     model = ChunkRefiner(model_cfg)
     model.set_statistics(stats)
     optimizer = torch.optim.AdamW(model.parameters(), lr=cfg.lr, weight_decay=1e-4)
-    start, metrics = 0, {}
+    start, metrics, random = 0, {}, None
     if resume:
         start, metrics = resume_point(run, cfg.steps, log)
         folder = latest_checkpoint(run)
         if folder is not None:
             load_weights(model, folder)
             load_optimizer(folder, optimizer)
+            random = RandomState.load(folder)
         if start >= cfg.steps:
             write_status(run, start, cfg.steps)
             return metrics
@@ -134,6 +136,8 @@ def train_refiner(
             )
         write_status(run, start, cfg.steps)
         gen = torch.Generator().manual_seed(cfg.seed + start)
+        if random is not None:  # draw on as the uninterrupted run would
+            random.restore(generator=gen)
         loss_value = float(metrics.get("train_loss", "nan"))
         step = start
         bar = tqdm(total=cfg.steps, initial=start, desc="train-refiner", disable=not progress)
@@ -148,7 +152,8 @@ def train_refiner(
             loss_value = float(loss.detach())
             bar.update(1)
             if step % cfg.checkpoint_every == 0 or step == cfg.steps:
-                save_checkpoint(run, step, model, optimizer, {"train_loss": loss_value})
+                state = {"train_loss": loss_value}
+                save_checkpoint(run, step, model, optimizer, state, RandomState.capture(gen))
                 write_status(run, step, cfg.steps)
                 if not progress:  # the bar's stand-in in a log
                     log(f"{run}: step {step} of {cfg.steps}, loss {loss_value:.4f}")
@@ -156,7 +161,7 @@ def train_refiner(
         if guard.signum is not None and step < cfg.steps:
             if latest_checkpoint(run) is None or step % cfg.checkpoint_every:
                 state = {"train_loss": loss_value, "interrupted": True}
-                save_checkpoint(run, step, model, optimizer, state)
+                save_checkpoint(run, step, model, optimizer, state, RandomState.capture(gen))
             write_status(run, step, cfg.steps)
             guard.raise_if_interrupted(
                 f"{run}: checkpoint of step {step} of {cfg.steps} kept, marked unfinished; "

@@ -75,13 +75,35 @@ def test_training_reduces_the_loss_and_checkpoints(residuals, tmp_path) -> None:
         train_adapter(residuals, run, FAST, SMALL, progress=False)
 
 
-def test_training_is_deterministic_and_resume_matches(residuals, tmp_path) -> None:
+def _same_weights(a: Path, b: Path) -> bool:
+    sa, sb = load_adapter(a).state_dict(), load_adapter(b).state_dict()
+    return sa.keys() == sb.keys() and all(torch.equal(sa[k], sb[k]) for k in sa)
+
+
+def test_training_is_deterministic(residuals, tmp_path) -> None:
     a = train_adapter(residuals, tmp_path / "a", FAST, SMALL, progress=False)
     b = train_adapter(residuals, tmp_path / "b", FAST, SMALL, progress=False)
     assert a == b
-    sa = load_adapter(tmp_path / "a").state_dict()
-    sb = load_adapter(tmp_path / "b").state_dict()
-    assert all(torch.equal(sa[k], sb[k]) for k in sa)
+    assert _same_weights(tmp_path / "a", tmp_path / "b")
+
+
+class _Killed(BaseException):
+    """The process gone without a signal handler running (SIGKILL, a power cut)."""
+
+
+def test_a_run_killed_and_resumed_ends_bitwise_as_one_never_stopped(residuals, tmp_path) -> None:
+    straight = train_adapter(residuals, tmp_path / "a", FAST, SMALL, progress=False)
+
+    def die(line: str) -> None:  # right after the checkpoint of step 30 is in place
+        if "step 30 of 60" in line:
+            raise _Killed
+
+    with pytest.raises(_Killed):
+        train_adapter(residuals, tmp_path / "b", FAST, SMALL, progress=False, log=die)
+    quiet = dict(progress=False, log=lambda line: None)
+    resumed = train_adapter(residuals, tmp_path / "b", FAST, SMALL, resume=True, **quiet)
+    assert resumed == straight
+    assert _same_weights(tmp_path / "a", tmp_path / "b")
 
 
 def test_train_adapter_command(residuals, tmp_path, capsys) -> None:

@@ -1,12 +1,14 @@
 """The embedded backbone: a run interrupted by SIGTERM is kept, marked unfinished, refused by
 ``vtb eval`` unless allowed, and ``--resume`` continues it from its step; one killed outright
-resumes from its last kept checkpoint."""
+resumes from its last kept checkpoint; either way it ends bitwise as a run never stopped."""
 
 import json
 import os
 import signal
 
 import pytest
+import torch
+from safetensors.torch import load_file
 
 from core.errors import Interrupted
 from study.training.train_backbone import BackboneTrainConfig, read_summary, train_backbone
@@ -73,3 +75,30 @@ def test_a_run_killed_outright_resumes_from_its_last_kept_checkpoint(exported, t
     done = train_backbone(exported, out, cfg, progress=False, resume=True, log=lines.append)
     assert done["finished"] and done["steps"] == 5
     assert lines == [f"{out}: resuming from step 4 of 5"], "no checkpoint logged after the last"
+
+
+@pytest.mark.parametrize("stop", ["killed after a checkpoint", "finished early, then extended"])
+def test_a_resumed_run_ends_bitwise_as_one_never_stopped(exported, tmp_path, stop) -> None:
+    """Stopped in the middle of an epoch (about 6 batches of 64 an epoch here) and resumed past
+    the epoch's end: the same shuffles and the same dropout as the run never stopped."""
+    cfg = BackboneTrainConfig(steps=9, checkpoint_every=4, **TINY)
+    straight = tmp_path / "straight"
+    train_backbone(exported, straight, cfg, progress=False, log=lambda line: None)
+    out = tmp_path / "resumed"
+    if stop == "killed after a checkpoint":
+
+        def die(line: str) -> None:
+            if "step 4 of 9" in line:
+                raise _Killed
+
+        with pytest.raises(_Killed):
+            train_backbone(exported, out, cfg, progress=False, log=die)
+    else:
+        train_backbone(
+            exported, out, BackboneTrainConfig(steps=4, checkpoint_every=4, **TINY), progress=False
+        )
+    assert read_summary(out)["steps"] == 4
+    train_backbone(exported, out, cfg, progress=False, resume=True, log=lambda line: None)
+    a, b = load_file(straight / "model.safetensors"), load_file(out / "model.safetensors")
+    assert a.keys() == b.keys() and all(torch.equal(a[k], b[k]) for k in a)
+    assert read_summary(out)["final_loss"] == read_summary(straight)["final_loss"]
