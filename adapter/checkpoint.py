@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import json
 import shutil
+from collections.abc import Callable
 from pathlib import Path
 
 import torch
@@ -27,6 +28,7 @@ from core.errors import ConfigError, InputFileError
 from core.partial import partial_path
 from core.run.atomic_file import write_failure, write_json_atomic
 from core.run.random_state import RandomState
+from core.run.resume import resume_point
 from core.run.run_folder import CONFIG, LATEST, latest_checkpoint, load_run_config
 
 
@@ -151,3 +153,21 @@ def load_optimizer(folder: Path, optimizer: torch.optim.Optimizer) -> dict:
     except (KeyError, ValueError, RuntimeError) as exc:
         raise InputFileError(folder, f"optimiser state of another model ({exc})") from None
     return state_json
+
+
+def resume_from_checkpoint(
+    run: Path,
+    steps: int,
+    model: nn.Module,
+    optimizer: torch.optim.Optimizer,
+    log: Callable[[str], None],
+) -> tuple[int, dict, RandomState | None]:
+    """Load the newest checkpoint of ``run`` into ``model`` and ``optimizer``: (its step, its
+    metrics, its random streams, None where it keeps none); says which through ``log``."""
+    start, metrics = resume_point(run, steps, log)
+    folder = latest_checkpoint(run)
+    if folder is None:
+        return start, metrics, None
+    load_weights(model, folder)
+    load_optimizer(folder, optimizer)
+    return start, metrics, RandomState.load(folder)

@@ -19,7 +19,12 @@ import torch
 from tqdm import tqdm
 
 from adapter.batching import Batch, ChunkBatcher
-from adapter.checkpoint import adapter_config_of, load_optimizer, load_weights, save_checkpoint
+from adapter.checkpoint import (
+    adapter_config_of,
+    load_weights,
+    resume_from_checkpoint,
+    save_checkpoint,
+)
 from adapter.config import AdapterConfig
 from adapter.model import ResidualAdapter, parameter_count
 from adapter.train_config import TrainConfig
@@ -27,7 +32,7 @@ from core.errors import ConfigError, InputFileError, OutputExistsError
 from core.run.atomic_file import write_json_atomic
 from core.run.interrupt_guard import InterruptGuard
 from core.run.random_state import RandomState
-from core.run.resume import check_same_residuals, resume_point
+from core.run.resume import check_same_residuals
 from core.run.run_folder import CONFIG, latest_checkpoint, load_run_config
 from core.run.run_status import write_status
 from core.run.settings_check import check_resumed_training
@@ -173,12 +178,7 @@ def train_adapter(
     optimizer = torch.optim.AdamW(model.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
     start, metrics, random = 0, {}, None
     if resume:
-        start, metrics = resume_point(run, cfg.steps, log)
-        folder = latest_checkpoint(run)
-        if folder is not None:
-            load_weights(model, folder)
-            load_optimizer(folder, optimizer)
-            random = RandomState.load(folder)
+        start, metrics, random = resume_from_checkpoint(run, cfg.steps, model, optimizer, log)
         if start >= cfg.steps:
             write_status(run, start, cfg.steps)
             return metrics
