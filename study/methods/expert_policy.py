@@ -14,16 +14,15 @@ recorded (a trial records the follower only).
 
 from __future__ import annotations
 
-from collections.abc import Callable
-
 import numpy as np
 
 from adapter.policy import CONTROL_RATE, SlowFastPolicy
 from dataset.contact import ContactDetector
 from study.methods.names import MethodName
-from teleop.command_source import CommandSource, FollowerReadout, JointCommand
+from teleop.command_source import FollowerReadout, JointCommand
 from teleop.config import TeleopConfig
 from teleop.operator.plan import OperatorPlan
+from teleop.operator.policy_driven import PolicyDriven
 from teleop.operator.scripted import Phase, ScriptedOperator
 from teleop.operator.teleop_source import TeleopSource
 from teleop.robot.leader import Leader
@@ -32,7 +31,7 @@ from teleop.robot.panda_model import ToolSpec
 METHOD = MethodName.EXPERT_AT_CONTACT
 
 
-class ExpertAtContact(CommandSource):
+class ExpertAtContact(PolicyDriven):
     def __init__(
         self,
         policy: SlowFastPolicy,
@@ -57,14 +56,6 @@ class ExpertAtContact(CommandSource):
         self.takeovers = 0
         self._next_check = 0.0
         self._last: JointCommand | None = None
-
-    @property
-    def cameras(self) -> Callable[[], dict[str, np.ndarray]] | None:
-        return self.policy.cameras
-
-    @cameras.setter
-    def cameras(self, source: Callable[[], dict[str, np.ndarray]] | None) -> None:
-        self.policy.cameras = source
 
     def reset(self, follower: FollowerReadout) -> None:
         self.policy.reset(follower)

@@ -12,7 +12,6 @@ operator as the labeller; the simulated counterpart of a person correcting).
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -20,6 +19,7 @@ import numpy as np
 from teleop.command_source import CommandSource, FollowerReadout, JointCommand, LeaderState
 from teleop.config import TeleopConfig
 from teleop.operator.felt_click import Role
+from teleop.operator.policy_driven import PolicyDriven
 from teleop.operator.scripted import ScriptedOperator
 from teleop.robot.leader import Leader
 
@@ -27,7 +27,7 @@ if TYPE_CHECKING:  # the tasks hand the operator its plan; it needs no more of t
     from teleop.tasks.base import Task
 
 
-class ShadowOperator(CommandSource):
+class ShadowOperator(PolicyDriven):
     """``policy`` drives; :meth:`label` is the operator's desired command at each step."""
 
     def __init__(self, policy: CommandSource, leader: Leader, operator: ScriptedOperator) -> None:
@@ -36,14 +36,6 @@ class ShadowOperator(CommandSource):
         self.operator = operator
         self._prev_policy_q = np.zeros(7)
         self._label = np.zeros(8)
-
-    @property
-    def cameras(self) -> Callable[[], dict[str, np.ndarray]] | None:
-        return getattr(self.policy, "cameras", None)
-
-    @cameras.setter
-    def cameras(self, source: Callable[[], dict[str, np.ndarray]] | None) -> None:
-        self.policy.cameras = source  # type: ignore[attr-defined]
 
     def reset(self, follower: FollowerReadout) -> None:
         self.policy.reset(follower)

@@ -14,7 +14,6 @@ ended in release means the operator judged the task over, and the episode finish
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from enum import StrEnum
 from typing import TYPE_CHECKING
 
@@ -30,6 +29,7 @@ from teleop.command_source import (
 from teleop.config import TeleopConfig
 from teleop.operator.felt_click import Role
 from teleop.operator.intervention import InterventionTrigger, Reason, TriggerStyle
+from teleop.operator.policy_driven import PolicyDriven
 from teleop.operator.scripted import UPDATE_PERIOD, Phase, ScriptedOperator
 from teleop.robot.leader import Leader
 from teleop.robot.observer import wrench_from_torques
@@ -47,7 +47,7 @@ class Mode(StrEnum):
     HANDBACK = "handback"
 
 
-class SharedControl(CommandSource):
+class SharedControl(PolicyDriven):
     """``trigger`` None: a passive operator that never intervenes (plain policy rollouts with
     the leader riding along)."""
 
@@ -75,14 +75,6 @@ class SharedControl(CommandSource):
         self._next_judge = 0.0
         self._released = False
         self._finished = False
-
-    @property
-    def cameras(self) -> Callable[[], dict[str, np.ndarray]] | None:
-        return getattr(self.policy, "cameras", None)
-
-    @cameras.setter
-    def cameras(self, source: Callable[[], dict[str, np.ndarray]] | None) -> None:
-        self.policy.cameras = source  # type: ignore[attr-defined]
 
     def reset(self, follower: FollowerReadout) -> None:
         self.policy.reset(follower)
