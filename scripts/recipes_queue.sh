@@ -46,7 +46,8 @@ for stage in "${stages[@]}"; do
       for t in "${tasks[@]}"; do
         vtb recipe --task "$t" --demos 50 --out "$out"  # round 0 (skipped when there)
         vtb dagger --labeller operator --task "$t" --from "$out/demos-50/$t" --retrain both \
-          --rounds 3 --episodes 20 --out "$out/dagger-operator/$t" --quiet
+          --rounds 3 --episodes 20 --out "$out/dagger-operator/$t" --quiet \
+          --keep "kept/dagger-operator/$t"  # committed as each round ends: goes on elsewhere
       done ;;
   esac
 done

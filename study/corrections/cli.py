@@ -71,8 +71,8 @@ def _cmd_dagger(args: argparse.Namespace) -> int:
     TASKS.create(args.task)
     if args.labeller == "operator":
         return args.operator_dagger(args)
-    if args.start or args.retrain:
-        raise ConfigError("--from and --retrain go with --labeller operator")
+    if args.start or args.retrain or args.keep:
+        raise ConfigError("--from, --retrain and --keep go with --labeller operator")
     if not (args.backbone and args.adapter):
         raise ConfigError("--labeller corrections needs --backbone and --adapter")
     width, height = parse_size(args.camera_size)
@@ -169,6 +169,13 @@ def register(
         "--retrain",
         choices=("backbone", "adapter", "both"),
         help="--labeller operator: what each round retrains (default both)",
+    )
+    p.add_argument(
+        "--keep",
+        metavar="DIR",
+        help="--labeller operator: keep each round's policy, evaluations and recording digests "
+        "in DIR (a few MB a round, to commit), and restore from it a loop whose folders are "
+        "gone (the same --from and --out paths)",
     )
     p.add_argument("--rounds", type=int, default=1, help="rounds (default 1)")
     p.add_argument("--episodes", type=int, default=20, help="corrected rollouts per round")

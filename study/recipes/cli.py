@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from core.errors import ConfigError, require_output
+from core.errors import ConfigError, require_output, require_output_folder
 from study.methods.names import MethodName
 from study.recipes.recipe import RESULTS, DemoRecipe
 from study.study_config import StudyConfig
@@ -49,7 +49,9 @@ def operator_dagger_command(args: argparse.Namespace) -> int:
             "the methods' runs: a vtb benchmark or vtb recipe task folder)"
         )
     start = Path(args.start)
-    if not start.is_dir():
+    keep = require_output_folder("--keep", args.keep) if args.keep else None
+    restorable = keep is not None and (keep / "round_0").is_dir()
+    if not start.is_dir() and not restorable:
         raise ConfigError(f"--from {start}: no such folder")
     from study.recipes.operator_dagger import OperatorDagger, Retrain
 
@@ -68,7 +70,7 @@ def operator_dagger_command(args: argparse.Namespace) -> int:
 
     use_torch_threads()
     study = StudyConfig(tasks=(args.task,), workers=1, methods=RECIPE_METHODS)
-    for path in run_operator_dagger(cfg, out, study):
+    for path in run_operator_dagger(cfg, out, study, keep=keep):
         print(f"wrote {path}")
     return 0
 

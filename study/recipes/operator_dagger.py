@@ -7,7 +7,9 @@ round's labelled rollouts into one dataset, and retrains on it: the backbone, th
 the refiner (``--retrain both``), or only one side, the other carried over from round r-1.
 Each round then evaluates its methods on the shared unseen seeds. Every step is skipped when
 its output is there, so an interrupted loop resumes; ``OUT/operator_dagger.json`` keeps the
-settings (a rerun with others is refused, naming them) and each round's cost.
+settings (a rerun with others is refused, naming them) and each round's cost. With ``keep``
+the loop is also kept small enough to commit and goes on from another machine
+(``study.recipes.kept_rounds``).
 """
 
 from __future__ import annotations
@@ -37,10 +39,14 @@ from study.methods.names import MethodName
 from study.methods.registry import METHODS
 from study.recipes.cost import recording_cost
 from study.recipes.demo_recipe import write_entry
+from study.recipes.kept_rounds import compare, keep_round, keep_state, kept_rollouts, restore
 from study.seeds import require_clear_of_evaluation
 from study.study_config import StudyConfig
 
 STATE_FILE = "operator_dagger.json"
+DIFFER = "differ_from_kept"
+"""In the state (round 0's demonstrations) and in a round's row (its rollouts): the recordings
+made again from a kept loop whose content is not the kept one's."""
 LOOP_FLAGS = {"start": "--from", "max_duration": "--limit"}
 """The flag of each stored setting not named ``--<setting>``."""
 ROLLOUT_SEED = 50000
@@ -96,10 +102,16 @@ def _carry(source: Path, target: Path) -> None:
 
 
 def run_operator_dagger(
-    cfg: OperatorDagger, out: Path, study: StudyConfig, *, log: Callable[[str], None] = print
+    cfg: OperatorDagger,
+    out: Path,
+    study: StudyConfig,
+    *,
+    keep: Path | None = None,
+    log: Callable[[str], None] = print,
 ) -> list[Path]:
-    """Run (or resume) the loop into ``out``; returns the result files written (every round's
-    methods, recipe ``dagger-operator-rR``)."""
+    """Run (or resume) the loop into ``out``, restored from and kept in ``keep`` when given;
+    returns the result files written (every round's methods, recipe ``dagger-operator-rR``)."""
+    differ = [] if keep is None else restore(keep, cfg.task, cfg.start, out, STATE_FILE, log=log)
     demos = sorted(episode_files([cfg.start / "demos"], include_partial=False, require=True))
     vt_bridge = METHODS[MethodName.VT_BRIDGE].study_run
     assert vt_bridge is not None
@@ -109,7 +121,11 @@ def run_operator_dagger(
     identity = cfg.identity()
     flags = {k: LOOP_FLAGS.get(k, f"--{k}") for k in identity}
     state = load_loop_state(out, identity, flags, STATE_FILE)
+    _note_differ(state, differ)
     kept = [p for p in demos if (o := read_episode(p, images=False).outcome) and o.success_strict]
+    folders = {"backbone": BACKBONE_FOLDER, "adapter": vt_bridge.folder}
+    if keep is not None:
+        keep_round(keep, 0, cfg.start, demos, **folders)
     previous, rollouts, written = cfg.start, [], []
     for r in range(1, cfg.rounds + 1):
         base = out / f"round_{r}" / cfg.task
@@ -127,41 +143,75 @@ def run_operator_dagger(
             shadow=True,
         )
         log(f"[round {r}] {cfg.episodes} rollouts labelled by the operator in shadow")
-        record_policy(
+        new = record_policy(
             job, cfg.episodes, ROLLOUT_SEED + (r - 1) * cfg.episodes, folder, skip_finished=True
         )
-        rollouts += sorted(episode_files([folder], include_partial=False))
-        task_study = TaskStudy(cfg.task, base, study, log, None)
-        if not task_study.lerobot.exists():
-            log(f"[round {r}] exporting {len(kept)} demonstrations and {len(rollouts)} rollouts")
-            export(
-                [*kept, *rollouts],
-                task_study.lerobot,
-                include_incomplete=True,
-                log=log,
-                repo_id=f"local/{cfg.task}",
-                progress=False,
-                quiet=True,
-            )
-        if cfg.retrain is Retrain.ADAPTER:
-            _carry(previous / BACKBONE_FOLDER, base / BACKBONE_FOLDER)
-        backbone = train_the_backbone(task_study)
-        if cfg.retrain is Retrain.BACKBONE:
-            for method in task_study.chosen:
-                if method.study_run is not None:
-                    _carry(previous / method.study_run.folder, base / method.study_run.folder)
+        recorded = sorted(episode_files([folder], include_partial=False))
+        rollouts += recorded
+        again = {s.path.name for s in new}
+        kept_rows = [row for row in kept_rollouts(keep, r) or [] if row["file"] in again]
+        differ = compare(folder, kept_rows, log)
+        evaluations = [base / f"eval_{method}.json" for method in study.methods]
+        if all(path.exists() for path in evaluations):
+            log(f"[round {r}] evaluated already: its results are read back")
         else:
-            build_the_residuals(task_study, backbone)
-        train_the_methods(task_study)
-        evaluate_the_methods(task_study, backbone, [])
+            _train_and_evaluate(cfg, base, study, previous, kept, rollouts, r, log)
         cost = recording_cost(demos) + recording_cost(rollouts)
         name = f"dagger-operator-r{r}"
-        for method in study.methods:
-            source = base / f"eval_{method}.json"
+        for source in evaluations:
             if source.exists():
                 written.append(write_entry(source, out / "results" / cfg.task, name, cost))
         row = {"round": r, "rollouts": len(rollouts), "cost": cost.to_dict()}
+        old = next((x for x in state["rounds"] if x["round"] == r), {})
+        _note_differ(row, [*old.get(DIFFER, []), *differ])
         state["rounds"] = [x for x in state["rounds"] if x["round"] != r] + [row]
         write_json_atomic(out / STATE_FILE, state)
+        if keep is not None:
+            keep_round(keep, r, base, recorded, evaluations=evaluations, **folders)
+            keep_state(keep, state, STATE_FILE)
         previous = base
     return written
+
+
+def _note_differ(record: dict, names: list[str]) -> None:
+    """Recordings made again from a kept loop whose content is not the kept one's."""
+    names = sorted({*record.get(DIFFER, []), *names})
+    if names:
+        record[DIFFER] = names
+
+
+def _train_and_evaluate(
+    cfg: OperatorDagger,
+    base: Path,
+    study: StudyConfig,
+    previous: Path,
+    kept: list[Path],
+    rollouts: list[Path],
+    r: int,
+    log: Callable[[str], None],
+) -> None:
+    """Round ``r``'s export of ``kept`` demonstrations and every round's ``rollouts``, its
+    retraining (what ``cfg.retrain`` says; the rest carried from ``previous``) and evaluation."""
+    task_study = TaskStudy(cfg.task, base, study, log, None)
+    if not task_study.lerobot.exists():
+        log(f"[round {r}] exporting {len(kept)} demonstrations and {len(rollouts)} rollouts")
+        export(
+            [*kept, *rollouts],
+            task_study.lerobot,
+            include_incomplete=True,
+            log=log,
+            repo_id=f"local/{cfg.task}",
+            progress=False,
+            quiet=True,
+        )
+    if cfg.retrain is Retrain.ADAPTER:
+        _carry(previous / BACKBONE_FOLDER, base / BACKBONE_FOLDER)
+    backbone = train_the_backbone(task_study)
+    if cfg.retrain is Retrain.BACKBONE:
+        for method in task_study.chosen:
+            if method.study_run is not None:
+                _carry(previous / method.study_run.folder, base / method.study_run.folder)
+    else:
+        build_the_residuals(task_study, backbone)
+    train_the_methods(task_study)
+    evaluate_the_methods(task_study, backbone, [])

@@ -94,6 +94,15 @@ CASES = [
         lambda fx: "--seed 99990",
     ),
     Case("dagger-limit-0", lambda fx: _dagger(fx, "--limit", "0"), lambda fx: "--limit"),
+    Case("dagger-keep-corrections", lambda fx: _dagger(fx, "--keep", "k"), lambda fx: "--keep"),
+    Case(
+        "dagger-keep-a-file",
+        lambda fx: [
+            *("dagger", "--labeller", "operator", "--from", str(fx.tmp / "start")),
+            *("--keep", str(fx.run / "config.json"), "--out", str(fx.tmp / "loop")),
+        ],
+        lambda fx: "--keep",
+    ),
     # fx.run's residuals name their forces otherwise than an export does
     Case("dagger-force-names", lambda fx: _dagger(fx), lambda fx: "force_names"),
 ]

@@ -11,18 +11,8 @@ import pytest
 from core.errors import ConfigError
 from dataset.sources import read_sources
 from recorder.reader import read_episode
-from study.recipes.demo_recipe import run_demo_recipe
 from study.recipes.operator_dagger import OperatorDagger, Retrain, run_operator_dagger
-from study.recipes.recipe import DemoRecipe
 from tests.study.recipes.test_demo_recipe import TASK, _study
-
-
-@pytest.fixture(scope="module")
-def start(tmp_path_factory) -> Path:
-    """Round 0: a toy demonstration recipe's task folder, shared by the tests here."""
-    root = tmp_path_factory.mktemp("recipes")
-    run_demo_recipe(DemoRecipe(2), TASK, root, _study(2), log=lambda s: None)
-    return root / "demos-2" / TASK
 
 
 def test_a_round_labels_its_rollouts_retrains_and_resumes(start: Path, tmp_path: Path) -> None:
