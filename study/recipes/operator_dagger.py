@@ -111,15 +111,18 @@ def run_operator_dagger(
 ) -> list[Path]:
     """Run (or resume) the loop into ``out``, restored from and kept in ``keep`` when given;
     returns the result files written (every round's methods, recipe ``dagger-operator-rR``)."""
-    differ = [] if keep is None else restore(keep, cfg.task, cfg.start, out, STATE_FILE, log=log)
+    identity = cfg.identity()
+    flags = {k: LOOP_FLAGS.get(k, f"--{k}") for k in identity}
+    differ = []
+    if keep is not None:  # a kept loop of other settings is refused before anything is restored
+        load_loop_state(keep, identity, flags, STATE_FILE)
+        differ = restore(keep, cfg.task, cfg.start, out, STATE_FILE, log=log)
     demos = sorted(episode_files([cfg.start / "demos"], include_partial=False, require=True))
     vt_bridge = METHODS[MethodName.VT_BRIDGE].study_run
     assert vt_bridge is not None
     if not (cfg.start / BACKBONE_FOLDER).is_dir() or not (cfg.start / vt_bridge.folder).is_dir():
         raise InputFileError(cfg.start, "round 0 needs a trained backbone/ and adapter folder")
     out.mkdir(parents=True, exist_ok=True)
-    identity = cfg.identity()
-    flags = {k: LOOP_FLAGS.get(k, f"--{k}") for k in identity}
     state = load_loop_state(out, identity, flags, STATE_FILE)
     _note_differ(state, differ)
     kept = [p for p in demos if (o := read_episode(p, images=False).outcome) and o.success_strict]

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from core.errors import InputFileError
+from core.errors import ConfigError, InputFileError
 from study.recipes.kept_rounds import DEMOS, ROLLOUTS, restore, round_folder
 from study.recipes.operator_dagger import (
     DIFFER,
@@ -73,3 +73,16 @@ def test_a_damaged_kept_list_is_refused_by_name(tmp_path: Path) -> None:
     (round_folder(keep, 0) / DEMOS).write_text('{"file": 1}')
     with pytest.raises(InputFileError, match=DEMOS):
         restore(keep, TASK, tmp_path / "start", tmp_path / "loop", STATE_FILE, log=print)
+
+
+def test_a_kept_loop_of_other_settings_is_refused_before_anything_is_restored(
+    tmp_path: Path,
+) -> None:
+    keep, out, here = tmp_path / "kept", tmp_path / "loop", tmp_path / "start"
+    cfg = OperatorDagger(TASK, here, rounds=1, episodes=1, max_duration=1.0)
+    other = OperatorDagger(TASK, here, rounds=1, episodes=3, max_duration=1.0)
+    round_folder(keep, 0).mkdir(parents=True)
+    (keep / STATE_FILE).write_text(json.dumps({"settings": other.identity(), "rounds": []}))
+    with pytest.raises(ConfigError, match="--episodes"):
+        run_operator_dagger(cfg, out, _study(2), keep=keep, log=print)
+    assert not out.exists() and not here.exists()
