@@ -111,11 +111,15 @@ def keep_state(keep: Path, state: dict, state_file: str) -> None:
     write_json_atomic(keep / state_file, state)
 
 
-def _read(path: Path) -> list[dict]:
+def _read(path: Path, *keys: str) -> list[dict]:
+    """The rows of a kept list, each with ``file``, ``digest`` and ``keys``."""
+    need = {"file", "digest", *keys}
     try:
         rows = json.loads(path.read_text())
-        if not isinstance(rows, list) or not all("file" in r and "digest" in r for r in rows):
-            raise ValueError("not a list of {file, digest}")
+        if not isinstance(rows, list) or not all(
+            isinstance(r, dict) and need <= r.keys() for r in rows
+        ):
+            raise ValueError(f"not a list of {{{', '.join(sorted(need))}}}")
     except (OSError, ValueError) as exc:
         raise InputFileError(path, f"unreadable kept recordings ({exc})") from None
     return rows
@@ -159,7 +163,7 @@ def restore(
     if not demos.is_file():
         return []
     folder, again = start / "demos", []
-    for row in _read(demos):
+    for row in _read(demos, "seed", "disturbance"):
         path = folder / row["file"]
         if path.exists():
             continue

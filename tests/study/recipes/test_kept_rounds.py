@@ -67,10 +67,13 @@ def test_a_kept_loop_goes_on_elsewhere(start: Path, tmp_path: Path) -> None:
     assert json.loads((keep / STATE_FILE).read_text())["rounds"][0][DIFFER] == [rollout["file"]]
 
 
-def test_a_damaged_kept_list_is_refused_by_name(tmp_path: Path) -> None:
+@pytest.mark.parametrize(  # not a list, not rows, a row without its seed, truncated, empty
+    "text", ['{"file": 1}', "[1, 2]", '[{"file": "a.mcap", "digest": "0"}]', "[", ""]
+)
+def test_a_damaged_kept_list_is_refused_by_name(tmp_path: Path, text: str) -> None:
     keep = tmp_path / "kept"
     round_folder(keep, 0).mkdir(parents=True)
-    (round_folder(keep, 0) / DEMOS).write_text('{"file": 1}')
+    (round_folder(keep, 0) / DEMOS).write_text(text)
     with pytest.raises(InputFileError, match=DEMOS):
         restore(keep, TASK, tmp_path / "start", tmp_path / "loop", STATE_FILE, log=print)
 
