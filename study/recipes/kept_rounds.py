@@ -34,6 +34,7 @@ from core.partial import partial_path
 from core.run.atomic_file import write_json_atomic
 from core.run.run_folder import CONFIG, LATEST, latest_checkpoint
 from recorder.content_digest import content_digest
+from recorder.metadata import EpisodeHeader
 from recorder.reader import read_episode
 from recorder.record import record_many
 from teleop.config import TeleopConfig
@@ -92,10 +93,10 @@ def keep_round(
         for path in evaluations:
             shutil.copy2(path, tmp / path.name)
         if r == 0:
+            headers = [_header(p) for p in recordings]
             rows = [
                 {**row, "seed": h.seed, "disturbance": h.disturbance}
-                for row, p in zip(_digests(recordings), recordings, strict=True)
-                if (h := read_episode(p, images=False).header) is not None
+                for row, h in zip(_digests(recordings), headers, strict=True)
             ]
             write_json_atomic(tmp / DEMOS, rows)
         else:
@@ -104,6 +105,13 @@ def keep_round(
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
+
+
+def _header(path: Path) -> EpisodeHeader:
+    header = read_episode(path, images=False).header
+    if header is None:
+        raise InputFileError(path, "has no episode header: its seed cannot be kept")
+    return header
 
 
 def keep_state(keep: Path, state: dict, state_file: str) -> None:
