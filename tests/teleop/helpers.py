@@ -105,3 +105,45 @@ QUICK_STYLE = TriggerStyle(
     cooldown=1.0,
 )
 """An impatient operator: steps in after 0.3 s without contact or progress."""
+
+
+class ShortPressSource(CommandSource):
+    """A stand-in policy that arrives off the aim and presses short: over 2 s to ``lateral``
+    (3,) m beside ``above`` (3,), then over 2 s down to ``depth`` m above ``contact_height``,
+    and holds there until ``duration`` s. Joint commands by IK on the follower passed in."""
+
+    def __init__(
+        self,
+        above: np.ndarray,
+        contact_height: float,
+        lateral: np.ndarray,
+        depth: float,
+        duration: float,
+    ) -> None:
+        self.above, self.lateral = np.asarray(above, float), np.asarray(lateral, float)
+        self.contact_height, self.depth, self.duration = contact_height, depth, duration
+        self._q = np.asarray(HOME_Q, dtype=float)
+        self._start = np.zeros(3)
+        self._time = 0.0
+
+    def reset(self, follower: FollowerReadout) -> None:
+        self._q = np.asarray(follower.q[:7], dtype=float).copy()
+        self._start = follower.tool_pose(self._q)[0]
+        self._time = 0.0
+
+    def goal(self, t: float) -> np.ndarray:
+        """The commanded tool point (3,), m, at ``t`` s."""
+        beside = self.above + self.lateral
+        if t < 2.0:
+            return self._start + min(t / 2.0, 1.0) * (beside - self._start)
+        low = np.r_[beside[:2], self.contact_height + self.depth]
+        return beside + min((t - 2.0) / 2.0, 1.0) * (low - beside)
+
+    def step(self, follower: FollowerReadout, visible_cue: float) -> JointCommand:
+        self._time = follower.time
+        self._q = ik_step(follower, self._q, self.goal(follower.time))  # type: ignore[arg-type]
+        return JointCommand(self._q.copy(), 0.0)
+
+    @property
+    def finished(self) -> bool:
+        return self._time >= self.duration
