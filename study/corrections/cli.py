@@ -60,7 +60,9 @@ def _cmd_record_policy(args: argparse.Namespace) -> int:
     n = len(summaries)
     strict = sum(s.result.success_strict for s in summaries)
     line = f"{args.task}: {n} episodes in {out}: strict {strict}/{n}"
-    if n:
+    if n and args.labeller:
+        line += "; labelled in shadow on every frame (/operator/label)"
+    elif n:
         count, fraction = operator_effort([s.path for s in summaries])
         line += f"; {count} interventions, {100 * fraction:.0f}% of the time intervened"
     print(line)
