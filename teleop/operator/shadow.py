@@ -9,10 +9,12 @@ what that correction would do in shared control, to first order, and never takes
 
 - **seen:** the follower's tool, moved by the correction's tool-point offset (a follower in
   free space tracks its command);
-- **felt:** the follower's contact torque, plus, while the follower is in contact, the push
-  its joint impedance would add for the correction's depth below the policy's command
-  (``k_z * depth``, ``k_z`` the follower's tool-point stiffness along z from its joint
-  stiffness, as against a rigid surface).
+- **felt:** the follower's contact torque, plus the push its joint impedance would add for
+  the correction's depth (``k_z * depth``, ``k_z`` the follower's tool-point stiffness along z
+  from its joint stiffness, as against a rigid surface): while the follower touches, the depth
+  below the policy's command (a lift above it eases the felt push, down to none); once it has
+  left, the depth of the corrected tool below the
+  height where the follower last touched (the operator expects the surface where it felt it).
 
 Without this the operator's loops never see their effect: its sight correction and its force
 regulation integrate an error the follower does not answer, and the label winds up tens of
@@ -62,6 +64,8 @@ class ShadowOperator(PolicyDriven):
         """Nm (7,): the correction's added push, in tau_ext's sign, held between updates."""
         self.correction = np.zeros(3)
         """m (3,): the leader's tool point less the policy's command's, at the last update."""
+        self._surface: float | None = None
+        """m: the follower's tool height when it last touched; None before it has."""
 
     def reset(self, follower: FollowerReadout) -> None:
         self.policy.reset(follower)
@@ -72,6 +76,7 @@ class ShadowOperator(PolicyDriven):
         self._label = np.r_[q, self.operator.plan.gripper]
         self._press[:] = 0.0
         self.correction[:] = 0.0
+        self._surface = None
 
     def step(self, follower: FollowerReadout, visible_cue: float) -> JointCommand:
         t = follower.time
@@ -81,23 +86,29 @@ class ShadowOperator(PolicyDriven):
         tau_ext = np.asarray(follower.tau_ext, dtype=float)
         if self.operator.due(t):
             self.correction = follower.tool_pose(self.leader.q)[0] - follower.tool_pose(policy_q)[0]
-            seen = follower.tool_pose(np.asarray(follower.q[:ARM_DOF]))[0] + self.correction
-            self._press = self._pressed(tau_ext)
+            tool = follower.tool_pose(np.asarray(follower.q[:ARM_DOF]))[0]
+            seen = tool + self.correction
+            self._press = self._pressed(tau_ext, float(tool[2]))
             self.operator.update(t, self.leader, visible_cue, seen)
         self.leader.step(self.operator.hand_wrench(t, self.leader), tau_ext + self._press)
         self._prev_policy_q = policy_q
         self._label = np.r_[self.leader.q, self.operator.plan.gripper]
         return JointCommand(policy_q, command.gripper)
 
-    def _pressed(self, tau_ext: np.ndarray) -> np.ndarray:
-        """The follower's added push (7,), Nm, for the correction's depth while it touches."""
+    def _pressed(self, tau_ext: np.ndarray, tool_z: float) -> np.ndarray:
+        """The follower's added push (7,), Nm, for the correction's depth; ``tool_z`` m is the
+        follower's tool height."""
         jac = self.leader.jacobian
         gain = self.leader.config.feedback_gain
-        touching = float(wrench_from_torques(jac, -gain * tau_ext, 1e-6)[2]) > CONTACT_FELT
-        depth = -float(self.correction[2])
-        if not touching or depth <= 0.0:
-            return np.zeros(ARM_DOF)
+        normal = float(wrench_from_torques(jac, -gain * tau_ext, 1e-6)[2])
         k_z = 1.0 / float(jac[2] @ (self.joint_compliance * jac[2]))
+        if normal > CONTACT_FELT:
+            self._surface = tool_z
+            depth = max(-float(self.correction[2]), -normal / (gain * k_z))
+        elif self._surface is not None:
+            depth = max(self._surface - (tool_z + float(self.correction[2])), 0.0)
+        else:
+            return np.zeros(ARM_DOF)
         # The leader reflects -gain * tau_ext: this tau lifts the felt normal by gain * k_z * depth.
         return -k_z * depth * jac[2]
 
