@@ -6,6 +6,7 @@ from __future__ import annotations
 import hashlib
 import os
 import shutil
+import signal
 import subprocess
 import threading
 import time
@@ -76,8 +77,13 @@ def assert_refused(
 @contextmanager
 def signal_when(ready: Callable[[], bool], signum: int) -> Iterator[None]:
     """Send ``signum`` to this process once ``ready()`` holds (polled by a thread): the
-    moment is set by the work's own progress, not by a clock."""
+    moment is set by the work's own progress, not by a clock. A suite started in the
+    background by a non-interactive shell inherits SIGINT ignored (POSIX), and Python then
+    installs no Ctrl-C handler: the test gives it one, as a terminal would."""
     stop = threading.Event()
+    ignored = signum == signal.SIGINT and signal.getsignal(signum) == signal.SIG_IGN
+    if ignored:
+        signal.signal(signum, signal.default_int_handler)
 
     def watch() -> None:
         while not stop.is_set():
@@ -93,3 +99,5 @@ def signal_when(ready: Callable[[], bool], signum: int) -> Iterator[None]:
     finally:
         stop.set()
         thread.join()
+        if ignored:
+            signal.signal(signum, signal.SIG_IGN)

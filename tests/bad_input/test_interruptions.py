@@ -12,6 +12,7 @@ import sys
 import time
 
 from adapter.checkpoint import load_adapter
+from core.partial import partial_path
 from core.run.run_folder import latest_checkpoint
 from core.run.run_status import run_status
 from tests.bad_input.refusal import signal_when
@@ -149,3 +150,18 @@ def test_sigterm_to_a_real_process_group(fx, tmp_path) -> None:
     assert proc.returncode == 143, err
     assert "SIGTERM" in _one_line(err) and "at once" not in err
     assert latest_checkpoint(run) is not None and not run_status(run).finished
+
+
+def test_an_eval_stops_on_a_signal_once_the_trial_under_way_is_kept(tmp_path, capsys) -> None:
+    """A signal mid-trial lets that trial finish and be kept, then stops: nothing of it is
+    cut, and no signal lands inside a binding call (where it surfaces as a TypeError)."""
+    out, path = tmp_path / "trials", tmp_path / "e.json"
+    argv = ["eval", "--task", "flip_rocker_switch", "--backbone", "hold:50", "--trials", "3"]
+    argv += ["--seed", "930", "--limit", "1.0", "--out", str(out), "--json", str(path)]
+    first = out / "flip_rocker_switch_000930_backbone.mcap.partial"
+    with signal_when(first.exists, signal.SIGINT):
+        assert main(argv) == 130
+    assert "1 of 3 trials kept" in _one_line(capsys.readouterr().err)
+    assert not list(out.glob("*.partial"))
+    assert [p.name for p in out.glob("*.mcap")] == ["flip_rocker_switch_000930_backbone.mcap"]
+    assert json.loads(partial_path(path).read_text())[0]["trials"] == 1

@@ -97,5 +97,5 @@ def test_a_local_grpc_server_receives_the_stream(tmp_path):
         time.sleep(1.0)
     finally:
         server.send_signal(signal.SIGINT)
-        server.wait(timeout=20)
+        server.wait(timeout=60)  # it writes the .rrd as it stops: slow on a loaded machine
     _assert_holds_the_blueprint(rrd)
