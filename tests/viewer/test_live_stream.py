@@ -84,6 +84,10 @@ def test_a_local_grpc_server_receives_the_stream(tmp_path):
         [rerun, "--port", str(port), "--save", str(rrd)],
         stdout=subprocess.DEVNULL,
         stderr=subprocess.PIPE,
+        # A suite started in the background by a non-interactive shell inherits SIGINT
+        # ignored (POSIX), and so would the server, which then never stops on the SIGINT
+        # below: give it Ctrl-C's default, as a terminal would.
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     try:
         end = time.monotonic() + 20
@@ -97,5 +101,5 @@ def test_a_local_grpc_server_receives_the_stream(tmp_path):
         time.sleep(1.0)
     finally:
         server.send_signal(signal.SIGINT)
-        server.wait(timeout=60)  # it writes the .rrd as it stops: slow on a loaded machine
+        server.wait(timeout=20)
     _assert_holds_the_blueprint(rrd)
