@@ -170,11 +170,9 @@ def test_vtb_tasks_into_a_closed_pipe_is_quiet() -> None:
 def test_record_policy_resume_after_a_real_interruption(tmp_path, capsys) -> None:
     out = tmp_path / "rp"
     argv = [
-        *("record-policy", "--policy", "hold:50", "--episodes", "2", "--limit", "1.5"),
+        *("record-policy", "--policy", "hold:50", "--episodes", "2", "--limit", "0.3"),
         *("--camera-size", "32x24", "--out", str(out)),
     ]
-    # 1.5 s episodes: the watcher must see the first one's .partial before it is renamed,
-    # on a loaded machine too.
     partial = out / "pump_bottle_000000.mcap.partial"
     with signal_when(partial.exists, signal.SIGINT):
         assert main(argv) == 130
