@@ -13,8 +13,8 @@ what that correction would do in shared control, to first order, and never takes
   the correction's depth (``k_z * depth``, ``k_z`` the follower's tool-point stiffness along z
   from its joint stiffness, as against a rigid surface): while the follower touches, the depth
   below the policy's command (a lift above it eases the felt push, down to none); once it has
-  left, the depth of the corrected tool below the
-  height where the follower last touched (the operator expects the surface where it felt it).
+  left, the depth of the corrected tool below the height where the follower last touched (the
+  operator expects the surface where it felt it).
 
 Without this the operator's loops never see their effect: its sight correction and its force
 regulation integrate an error the follower does not answer, and the label winds up tens of
