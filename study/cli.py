@@ -5,7 +5,6 @@
 from __future__ import annotations
 
 import argparse
-from contextlib import nullcontext
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -19,9 +18,8 @@ from core.errors import (
     require_positive,
     require_seed,
 )
-from core.executors.factory import add_executor_arguments, executor_of, runs_here
+from core.executors.factory import add_executor_arguments, executor_of
 from core.partial import partial_path
-from core.run.interrupt_guard import InterruptGuard
 from dataset.backbones.registry import make_backbone
 from study.corrections import cli as corrections_cli
 from study.evaluation.eval_result import write_partial_results, write_results
@@ -74,16 +72,9 @@ def _cmd_eval(args: argparse.Namespace) -> int:
         check_eval_resume(partial, stored)
     done = [0]
 
-    # Trials run here stop on a signal once the trial under way is kept: a KeyboardInterrupt
-    # raised inside a binding's argument conversion (MuJoCo's, pybind11) surfaces as a
-    # TypeError traceback instead of the interruption. Worker processes get the signal too.
-    guard = InterruptGuard() if runs_here(executor) else None
-
     def keep(result) -> None:
         done[0] = result.trials
         write_partial_results(result, json_path, args.trials, stored)
-        if guard is not None and result.trials < args.trials:
-            guard.raise_if_interrupted("")
 
     def show(outcome, policy) -> None:
         print(
@@ -105,7 +96,7 @@ def _cmd_eval(args: argparse.Namespace) -> int:
         discard_interrupted=args.resume,
     )
     try:
-        with executor, guard or nullcontext():
+        with executor:
             method = _eval_method(args, backbone)
             result = evaluate(method, settings, on_trial=show, on_progress=keep, executor=executor)
     except KeyboardInterrupt as exc:

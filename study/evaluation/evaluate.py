@@ -20,6 +20,7 @@ from core.errors import ConfigError, InputFileError, OutputExistsError
 from core.executors.base import Executor
 from core.executors.factory import runs_here
 from core.executors.process_pool import ProcessExecutor
+from core.run.interrupt_guard import InterruptGuard
 from core.run.run_folder import load_run_config
 from core.run.run_status import refuse_unfinished
 from dataset.backbone import Backbone
@@ -183,7 +184,8 @@ def evaluate(
     runs them elsewhere, as Ray tasks. Outcomes are in seed order either way. An interrupted
     trial's ``.partial`` file is refused, or with ``resume`` and ``discard_interrupted``
     removed (and ``log``ged) and the trial run again. ``on_progress`` gets the result so far
-    (seed order) after every trial, so a caller can keep it.
+    (seed order) after every trial, so a caller can keep it. Trials run here stop on SIGINT or
+    SIGTERM once the trial under way is recorded and passed on, raising ``Interrupted``.
     """
     s = settings
     s.check()
@@ -215,9 +217,14 @@ def evaluate(
 
     executor = executor or ProcessExecutor(s.workers)
     if runs_here(executor):
-        with rollout_threads():
-            for trial in trials:
+        # A signal stops the trials once the one under way is kept: a KeyboardInterrupt raised
+        # inside a binding's argument conversion (MuJoCo's, pybind11) would surface as a
+        # TypeError instead. Worker processes get the signal themselves.
+        with rollout_threads(), InterruptGuard() as guard:
+            for i, trial in enumerate(trials):
                 finished(*_trial(job, loaded, *trial))
+                if i + 1 < len(trials):
+                    guard.raise_if_interrupted(f"{len(outcomes)} of {s.trials} trials kept")
     elif trials:
         for outcome in executor.map_unordered(
             _work,
