@@ -40,6 +40,7 @@ from study.methods.registry import METHODS
 from study.recipes.cost import recording_cost
 from study.recipes.demo_recipe import write_entry
 from study.recipes.kept_rounds import compare, keep_round, keep_state, kept_rollouts, restore
+from study.recipes.label_gap import in_contact
 from study.seeds import require_clear_of_evaluation
 from study.study_config import StudyConfig
 
@@ -47,6 +48,9 @@ STATE_FILE = "operator_dagger.json"
 DIFFER = "differ_from_kept"
 """In the state (round 0's demonstrations) and in a round's row (its rollouts): the recordings
 made again from a kept loop whose content is not the kept one's."""
+LABEL_GAP = "label_gap_in_contact"
+"""In a round's row: the tool-point distance between its rollouts' labels and the policy's
+command over their frames in contact (``study.recipes.label_gap``)."""
 LOOP_FLAGS = {"start": "--from", "max_duration": "--limit"}
 """The flag of each stored setting not named ``--<setting>``."""
 ROLLOUT_SEED = 50000
@@ -151,6 +155,13 @@ def run_operator_dagger(
         )
         recorded = sorted(episode_files([folder], include_partial=False))
         rollouts += recorded
+        gap = in_contact(recorded, cfg.task)
+        if gap is not None:  # labels that wind up run tens of centimetres from the robot
+            log(
+                f"[round {r}] labels in contact: {gap.median_mm:.1f} mm from the policy's "
+                f"command (median; p90 {gap.p90_mm:.1f}, max {gap.max_mm:.1f}, "
+                f"{gap.frames} frames)"
+            )
         again = {s.path.name for s in new}
         kept_rows = [row for row in kept_rollouts(keep, r) or [] if row["file"] in again]
         differ = compare(folder, kept_rows, log)
@@ -165,6 +176,8 @@ def run_operator_dagger(
             if source.exists():
                 written.append(write_entry(source, out / "results" / cfg.task, name, cost))
         row = {"round": r, "rollouts": len(rollouts), "cost": cost.to_dict()}
+        if gap is not None:
+            row[LABEL_GAP] = gap.to_dict()
         old = next((x for x in state["rounds"] if x["round"] == r), {})
         _note_differ(row, [*old.get(DIFFER, []), *differ])
         state["rounds"] = [x for x in state["rounds"] if x["round"] != r] + [row]

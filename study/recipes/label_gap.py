@@ -1,0 +1,92 @@
+"""How far shadow labels lie from the policy's command: the tool-point distance, per phase.
+
+A label that winds up (an operator loop integrating an error the follower never answers)
+runs tens of centimetres from the robot; a sound one stays within the correction a person
+would make. Read from ``/operator/label`` and the recorded command of each rollout.
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+from collections.abc import Iterable
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from core.errors import InputFileError
+from recorder.reader import read_episode
+from teleop.robot.panda_model import PandaDynamics
+from teleop.tasks.registry import TASKS
+
+
+@dataclass(frozen=True)
+class LabelGap:
+    """The distance over one (phase, contact) group of frames, mm."""
+
+    phase: str
+    contact: bool
+    frames: int
+    median_mm: float
+    p90_mm: float
+    max_mm: float
+
+    @staticmethod
+    def of(phase: str, contact: bool, values_mm: Iterable[float]) -> LabelGap:
+        v = np.asarray(list(values_mm), dtype=float)
+        return LabelGap(
+            phase,
+            contact,
+            len(v),
+            float(np.median(v)),
+            float(np.percentile(v, 90)),
+            float(v.max()),
+        )
+
+    def to_dict(self) -> dict[str, float | int]:
+        return {"frames": self.frames, "median_mm": self.median_mm, "p90_mm": self.p90_mm,
+                "max_mm": self.max_mm}  # fmt: skip
+
+
+def frame_gaps(paths: Iterable[Path], task: str) -> dict[tuple[str, bool], list[float]]:
+    """(phase, in contact) -> every frame's distance, mm, between the tool points of the label
+    and of the policy's command. A recording without labels is refused by name."""
+    dynamics = PandaDynamics(type(TASKS.create(task)).tool)
+    gaps: dict[tuple[str, bool], list[float]] = defaultdict(list)
+    for path in paths:
+        ep = read_episode(path, images=False)
+        if ep.label is None:
+            raise InputFileError(path, "no /operator/label (not a shadow rollout)")
+        fingers = ep.q[0, 7:]
+        for phase, touching, label, command in zip(
+            ep.phase, ep.contact, ep.label[:, :7], ep.q_des, strict=True
+        ):
+            a = dynamics.tool_pose(np.r_[label, fingers])[0]
+            b = dynamics.tool_pose(np.r_[command, fingers])[0]
+            gaps[(phase, bool(touching))].append(1000.0 * float(np.linalg.norm(a - b)))
+    return gaps
+
+
+def label_gaps(paths: Iterable[Path], task: str) -> list[LabelGap]:
+    """One row per (phase, in contact), sorted."""
+    return [LabelGap.of(p, c, v) for (p, c), v in sorted(frame_gaps(paths, task).items())]
+
+
+def in_contact(paths: Iterable[Path], task: str) -> LabelGap | None:
+    """Every frame in contact, whatever the phase; None when no frame touched."""
+    values = [x for (_, c), v in frame_gaps(paths, task).items() if c for x in v]
+    return LabelGap.of("any", True, values) if values else None
+
+
+def render_label_gaps(rows: list[LabelGap]) -> str:
+    """Markdown: phase, contact, frames, median, p90 and largest distance."""
+    lines = [
+        "| phase | in contact | frames | median (mm) | p90 (mm) | max (mm) |",
+        "| --- | --- | --- | --- | --- | --- |",
+    ]
+    for r in rows:
+        lines.append(
+            f"| {r.phase} | {'yes' if r.contact else 'no'} | {r.frames} | {r.median_mm:.1f} "
+            f"| {r.p90_mm:.1f} | {r.max_mm:.1f} |"
+        )
+    return "\n".join(lines)
