@@ -44,8 +44,12 @@ class LabelGap:
         )
 
     def to_dict(self) -> dict[str, float | int]:
-        return {"frames": self.frames, "median_mm": self.median_mm, "p90_mm": self.p90_mm,
-                "max_mm": self.max_mm}  # fmt: skip
+        return {
+            "frames": self.frames,
+            "median_mm": self.median_mm,
+            "p90_mm": self.p90_mm,
+            "max_mm": self.max_mm,
+        }
 
 
 def frame_gaps(paths: Iterable[Path], task: str) -> dict[tuple[str, bool], list[float]]:
