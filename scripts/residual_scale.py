@@ -39,10 +39,10 @@ def _scale(root: Path) -> dict[str, list[tuple[float, float]]]:
     return groups
 
 
-def main() -> int:
+def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("sets", nargs="+", type=Path, help="residual set folders")
-    args = parser.parse_args()
+    args = parser.parse_args(argv)
     try:  # every set is checked and read before anything is printed
         scales = [(root, _scale(root)) for root in args.sets]
     except (VtbError, ValueError, IndexError) as exc:

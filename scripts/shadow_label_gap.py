@@ -19,11 +19,11 @@ from study.recipes.label_gap import label_gaps, render_label_gaps
 from teleop.tasks.registry import TASKS
 
 
-def main() -> int:
+def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("rollouts", nargs="+", type=Path, help="recordings or folders")
     parser.add_argument("--task", required=True, help=f"one of: {', '.join(TASKS.names())}")
-    args = parser.parse_args()
+    args = parser.parse_args(argv)
     try:
         files = sorted(episode_files(args.rollouts, include_partial=False, require=True))
         rows = label_gaps(files, args.task)
