@@ -52,23 +52,59 @@ class LabelGap:
         }
 
 
+@dataclass(frozen=True)
+class LabelOffset:
+    """Where one rollout's labels lie from its commands over one (phase, contact) group: the
+    median of each world axis of label minus command at the tool point, mm, and the median
+    distance, mm. The direction says what the label asks for (down: press on; up: lift)."""
+
+    file: str
+    phase: str
+    contact: bool
+    frames: int
+    median_xyz_mm: tuple[float, float, float]
+    median_mm: float
+
+
+def frame_offsets(path: Path, dynamics: PandaDynamics) -> dict[tuple[str, bool], list[np.ndarray]]:
+    """(phase, in contact) -> every frame's label-minus-command tool-point offset, mm, shape
+    (3,), of one recording. A recording without labels is refused by name."""
+    ep = read_episode(path, images=False)
+    if ep.label is None:
+        raise InputFileError(path, "no /operator/label (not a shadow rollout)")
+    fingers = ep.q[0, 7:]
+    offsets: dict[tuple[str, bool], list[np.ndarray]] = defaultdict(list)
+    for phase, touching, label, command in zip(
+        ep.phase, ep.contact, ep.label[:, :7], ep.q_des, strict=True
+    ):
+        a = dynamics.tool_pose(np.r_[label, fingers])[0]
+        b = dynamics.tool_pose(np.r_[command, fingers])[0]
+        offsets[(phase, bool(touching))].append(1000.0 * (a - b))
+    return offsets
+
+
 def frame_gaps(paths: Iterable[Path], task: str) -> dict[tuple[str, bool], list[float]]:
     """(phase, in contact) -> every frame's distance, mm, between the tool points of the label
     and of the policy's command. A recording without labels is refused by name."""
     dynamics = PandaDynamics(type(TASKS.create(task)).tool)
     gaps: dict[tuple[str, bool], list[float]] = defaultdict(list)
     for path in paths:
-        ep = read_episode(path, images=False)
-        if ep.label is None:
-            raise InputFileError(path, "no /operator/label (not a shadow rollout)")
-        fingers = ep.q[0, 7:]
-        for phase, touching, label, command in zip(
-            ep.phase, ep.contact, ep.label[:, :7], ep.q_des, strict=True
-        ):
-            a = dynamics.tool_pose(np.r_[label, fingers])[0]
-            b = dynamics.tool_pose(np.r_[command, fingers])[0]
-            gaps[(phase, bool(touching))].append(1000.0 * float(np.linalg.norm(a - b)))
+        for key, values in frame_offsets(path, dynamics).items():
+            gaps[key] += [float(np.linalg.norm(v)) for v in values]
     return gaps
+
+
+def label_offsets(paths: Iterable[Path], task: str) -> list[LabelOffset]:
+    """One row per (rollout, phase, in contact), in file order, then sorted by group."""
+    dynamics = PandaDynamics(type(TASKS.create(task)).tool)
+    rows = []
+    for path in paths:
+        for (phase, touching), values in sorted(frame_offsets(path, dynamics).items()):
+            v = np.asarray(values)
+            x, y, z = (float(c) for c in np.median(v, axis=0))
+            distance = float(np.median(np.linalg.norm(v, axis=1)))
+            rows.append(LabelOffset(Path(path).name, phase, touching, len(v), (x, y, z), distance))
+    return rows
 
 
 def label_gaps(paths: Iterable[Path], task: str) -> list[LabelGap]:
@@ -92,5 +128,20 @@ def render_label_gaps(rows: list[LabelGap]) -> str:
         lines.append(
             f"| {r.phase} | {'yes' if r.contact else 'no'} | {r.frames} | {r.median_mm:.1f} "
             f"| {r.p90_mm:.1f} | {r.max_mm:.1f} |"
+        )
+    return "\n".join(lines)
+
+
+def render_label_offsets(rows: list[LabelOffset]) -> str:
+    """Markdown: rollout, phase, contact, frames, median x, y, z offset and distance."""
+    lines = [
+        "| rollout | phase | in contact | frames | x (mm) | y (mm) | z (mm) | distance (mm) |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for r in rows:
+        x, y, z = r.median_xyz_mm
+        lines.append(
+            f"| {r.file} | {r.phase} | {'yes' if r.contact else 'no'} | {r.frames} "
+            f"| {x:.1f} | {y:.1f} | {z:.1f} | {r.median_mm:.1f} |"
         )
     return "\n".join(lines)
