@@ -24,8 +24,9 @@ from study.recipes.operator_dagger import ROLLOUT_SEED
 def _scale(root: Path) -> dict[str, list[tuple[float, float]]]:
     """'demonstrations' / 'rollouts' -> (RMS, largest |target|) per episode, rad."""
     manifest, _ = check_residual_set(root)
-    ids = manifest.get("source", {}).get("episodes", [])
-    if len(ids) != manifest["counts"]["episodes"]:
+    source = manifest.get("source")
+    ids = source.get("episodes") if isinstance(source, dict) else None
+    if not isinstance(ids, list) or len(ids) != manifest["counts"]["episodes"]:
         raise InputFileError(root / "manifest.json", "its source episodes and count differ")
     groups: dict[str, list[tuple[float, float]]] = {"demonstrations": [], "rollouts": []}
     for i, episode_id in enumerate(ids):
@@ -34,7 +35,10 @@ def _scale(root: Path) -> dict[str, list[tuple[float, float]]]:
         values = values[values > 0]
         rms = float(np.sqrt(np.mean(values**2))) if len(values) else 0.0
         largest = float(values.max()) if len(values) else 0.0
-        seed = int(str(episode_id).rsplit("_", 1)[1])
+        tail = str(episode_id).rsplit("_", 1)[-1]
+        if not tail.isdigit():
+            raise InputFileError(root / "manifest.json", f"episode {episode_id!r} names no seed")
+        seed = int(tail)
         groups["rollouts" if seed >= ROLLOUT_SEED else "demonstrations"].append((rms, largest))
     return groups
 
@@ -45,7 +49,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:  # every set is checked and read before anything is printed
         scales = [(root, _scale(root)) for root in args.sets]
-    except (VtbError, ValueError, IndexError) as exc:
+    except VtbError as exc:
         print(f"residual_scale: {exc}", file=sys.stderr)
         return 2
     print("| set | episodes | kind | median RMS (rad) | largest (rad) |")

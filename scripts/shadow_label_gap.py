@@ -18,8 +18,10 @@ from pathlib import Path
 from core.errors import VtbError
 from recorder.reader import episode_files
 from study.recipes.label_gap import (
-    label_gaps,
-    label_offsets,
+    gap_rows,
+    offset_rows,
+    pooled_gaps,
+    read_offsets,
     render_label_gaps,
     render_label_offsets,
 )
@@ -38,14 +40,13 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         files = sorted(episode_files(args.rollouts, include_partial=False, require=True))
-        rows = label_gaps(files, args.task)
-        offsets = label_offsets(files, args.task) if args.per_rollout else []
+        offsets = read_offsets(files, args.task)
     except VtbError as exc:
         print(f"shadow_label_gap: {exc}", file=sys.stderr)
         return 2
-    print(f"{len(files)} rollouts\n\n{render_label_gaps(rows)}")
-    if offsets:
-        print(f"\n{render_label_offsets(offsets)}")
+    print(f"{len(files)} rollouts\n\n{render_label_gaps(gap_rows(pooled_gaps(offsets)))}")
+    if args.per_rollout:
+        print(f"\n{render_label_offsets(offset_rows(offsets))}")
     return 0
 
 

@@ -66,14 +66,17 @@ class LabelOffset:
     median_mm: float
 
 
-def frame_offsets(path: Path, dynamics: PandaDynamics) -> dict[tuple[str, bool], list[np.ndarray]]:
-    """(phase, in contact) -> every frame's label-minus-command tool-point offset, mm, shape
-    (3,), of one recording. A recording without labels is refused by name."""
+Offsets = dict[tuple[str, bool], list[np.ndarray]]
+"""(phase, in contact) -> every frame's label-minus-command tool-point offset, mm, shape (3,)."""
+
+
+def frame_offsets(path: Path, dynamics: PandaDynamics) -> Offsets:
+    """The offsets of one recording. A recording without labels is refused by name."""
     ep = read_episode(path, images=False)
     if ep.label is None:
         raise InputFileError(path, "no /operator/label (not a shadow rollout)")
     fingers = ep.q[0, 7:]
-    offsets: dict[tuple[str, bool], list[np.ndarray]] = defaultdict(list)
+    offsets: Offsets = defaultdict(list)
     for phase, touching, label, command in zip(
         ep.phase, ep.contact, ep.label[:, :7], ep.q_des, strict=True
     ):
@@ -83,33 +86,52 @@ def frame_offsets(path: Path, dynamics: PandaDynamics) -> dict[tuple[str, bool],
     return offsets
 
 
-def frame_gaps(paths: Iterable[Path], task: str) -> dict[tuple[str, bool], list[float]]:
-    """(phase, in contact) -> every frame's distance, mm, between the tool points of the label
-    and of the policy's command. A recording without labels is refused by name."""
+def read_offsets(paths: Iterable[Path], task: str) -> dict[Path, Offsets]:
+    """Each recording's offsets, in the order given; each recording is read once."""
     dynamics = PandaDynamics(type(TASKS.create(task)).tool)
+    return {Path(path): frame_offsets(path, dynamics) for path in paths}
+
+
+def pooled_gaps(offsets: dict[Path, Offsets]) -> dict[tuple[str, bool], list[float]]:
+    """(phase, in contact) -> every frame's distance, mm, over all the recordings."""
     gaps: dict[tuple[str, bool], list[float]] = defaultdict(list)
-    for path in paths:
-        for key, values in frame_offsets(path, dynamics).items():
+    for per_file in offsets.values():
+        for key, values in per_file.items():
             gaps[key] += [float(np.linalg.norm(v)) for v in values]
     return gaps
 
 
-def label_offsets(paths: Iterable[Path], task: str) -> list[LabelOffset]:
+def frame_gaps(paths: Iterable[Path], task: str) -> dict[tuple[str, bool], list[float]]:
+    """(phase, in contact) -> every frame's distance, mm, between the tool points of the label
+    and of the policy's command. A recording without labels is refused by name."""
+    return pooled_gaps(read_offsets(paths, task))
+
+
+def gap_rows(gaps: dict[tuple[str, bool], list[float]]) -> list[LabelGap]:
+    """One row per (phase, in contact), sorted."""
+    return [LabelGap.of(p, c, v) for (p, c), v in sorted(gaps.items())]
+
+
+def offset_rows(offsets: dict[Path, Offsets]) -> list[LabelOffset]:
     """One row per (rollout, phase, in contact), in file order, then sorted by group."""
-    dynamics = PandaDynamics(type(TASKS.create(task)).tool)
     rows = []
-    for path in paths:
-        for (phase, touching), values in sorted(frame_offsets(path, dynamics).items()):
+    for path, per_file in offsets.items():
+        for (phase, touching), values in sorted(per_file.items()):
             v = np.asarray(values)
             x, y, z = (float(c) for c in np.median(v, axis=0))
             distance = float(np.median(np.linalg.norm(v, axis=1)))
-            rows.append(LabelOffset(Path(path).name, phase, touching, len(v), (x, y, z), distance))
+            rows.append(LabelOffset(path.name, phase, touching, len(v), (x, y, z), distance))
     return rows
 
 
 def label_gaps(paths: Iterable[Path], task: str) -> list[LabelGap]:
     """One row per (phase, in contact), sorted."""
-    return [LabelGap.of(p, c, v) for (p, c), v in sorted(frame_gaps(paths, task).items())]
+    return gap_rows(frame_gaps(paths, task))
+
+
+def label_offsets(paths: Iterable[Path], task: str) -> list[LabelOffset]:
+    """One row per (rollout, phase, in contact), in file order, then sorted by group."""
+    return offset_rows(read_offsets(paths, task))
 
 
 def in_contact(paths: Iterable[Path], task: str) -> LabelGap | None:

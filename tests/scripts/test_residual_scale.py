@@ -29,3 +29,8 @@ def test_demonstrations_and_rollouts_are_told_apart_by_seed(exported, tmp_path, 
     assert script.main([str(res), str(tmp_path / "nothing")]) == 2
     captured = capsys.readouterr()
     assert captured.out == "" and "nothing" in captured.err  # checked before printing
+    ids[0] = "pump_bottle"  # an id without its seed
+    (res / "manifest.json").write_text(json.dumps(manifest))
+    assert script.main([str(res)]) == 2
+    captured = capsys.readouterr()
+    assert captured.out == "" and "manifest.json" in captured.err and "no seed" in captured.err
