@@ -44,10 +44,14 @@ for stage in "${stages[@]}"; do
     dagger)
       mkdir -p "$out/dagger-operator"  # vtb dagger --out wants its parent to exist
       for t in "${tasks[@]}"; do
-        vtb recipe --task "$t" --demos 50 --out "$out"  # round 0 (skipped when there)
+        kept="kept/dagger-operator/$t"  # committed as each round ends: goes on elsewhere
+        # round 0: trained here unless kept (the loop then restores its policy and demos)
+        [[ -d $kept/round_0 ]] || vtb recipe --task "$t" --demos 50 --out "$out"
         vtb dagger --labeller operator --task "$t" --from "$out/demos-50/$t" --retrain both \
-          --rounds 3 --episodes 20 --out "$out/dagger-operator/$t" --quiet \
-          --keep "kept/dagger-operator/$t"  # committed as each round ends: goes on elsewhere
+          --rounds 3 --episodes 20 --out "$out/dagger-operator/$t" --quiet --keep "$kept"
+        # round 0's evaluations: seconds when there; on a restored round 0, the refiner's
+        # training and the three evaluations (the backbone and adapter are kept)
+        vtb recipe --task "$t" --demos 50 --out "$out"
       done ;;
   esac
 done
