@@ -2,8 +2,10 @@
 
 Each cell is strict success k/n with its Wilson 95% interval, loose success, and the exact
 McNemar test on the seeds it shares with the same method at the baseline recipe (50 plain
-demonstrations). With two plain demonstration counts or more, a scaling table lists each
-method's strict success by count. The cost table gives each recipe's operator time per task
+demonstrations), at the step before in its own family (``dagger-operator-r1`` before ``-r2``,
+``demos-100`` before ``demos-200``) and, for a residual method, with its recipe's backbone.
+With two plain demonstration counts or more, a scaling table lists each method's strict
+success by count. The cost table gives each recipe's operator time per task
 and its strict success per operator-hour.
 """
 
@@ -32,6 +34,19 @@ def recipe_order(recipe: str, baseline: str = BASELINE_RECIPE) -> tuple:
     family by its count or round (not ``demos-100`` before ``demos-25``)."""
     family, count = family_and_count(recipe)
     return (recipe != baseline, family != PLAIN, family, count)
+
+
+def previous_in_family(
+    recipe: str, recipes: list[str], baseline: str = BASELINE_RECIPE
+) -> str | None:
+    """The recipe of the same family at the nearest lower count or round among ``recipes``;
+    None when there is none, or when it is the baseline (every cell is paired with that)."""
+    family, count = family_and_count(recipe)
+    lower = [r for r in recipes if (f := family_and_count(r))[0] == family and f[1] < count]
+    if not lower or recipe == baseline:
+        return None
+    previous = max(lower, key=lambda r: family_and_count(r)[1])
+    return None if previous == baseline else previous
 
 
 def _rate(k: int, n: int) -> str:
@@ -65,8 +80,9 @@ def render_recipes(entries: list[dict], baseline: str = BASELINE_RECIPE) -> str:
         "### Strict success by recipe",
         "",
         "k/n (Wilson 95%, %), loose k/n; then the seeds only this cell won / only the same "
-        f"method at `{baseline}` won, and the exact McNemar p; for a residual method, the "
-        "same against the recipe's own backbone.",
+        f"method at `{baseline}` won, and the exact McNemar p; the same against the step "
+        "before in the recipe's family (`vs demos-100`, `vs dagger-operator-r1`) and, for a "
+        "residual method, against the recipe's own backbone.",
         "",
         head,
         "|" + " --- |" * (len(tasks) + 2),
@@ -82,6 +98,10 @@ def render_recipes(entries: list[dict], baseline: str = BASELINE_RECIPE) -> str:
                 base = by.get((baseline, method, task))
                 cell = f"{_rate(e['n_strict'], e['trials'])}, loose {e['n_loose']}/{e['trials']}"
                 cell += _paired(e, base)
+                previous = previous_in_family(recipe, recipes, baseline)
+                before = by.get((previous, method, task))
+                if before is not None:
+                    cell += f"; vs {previous}" + _paired(e, before).removeprefix(",")
                 backbone = by.get((recipe, "backbone", task))
                 if method != "backbone" and backbone is not None:
                     cell += "; vs its backbone" + _paired(e, backbone).removeprefix(",")

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from study.analysis.recipe_table import render_recipes
+from study.analysis.recipe_table import previous_in_family, render_recipes
 from study.analysis.stats import mcnemar_exact
 from study.recipes.cost import RecipeCost
 
@@ -84,3 +84,41 @@ def test_one_plain_count_gets_no_scaling_table() -> None:
     cost = RecipeCost(demo_seconds=60.0)
     entries = [_entry(n, "backbone", [True], cost) for n in ("demos-50", "disturb-press0.3-50")]
     assert "number of plain demonstrations" not in render_recipes(entries)
+
+
+def test_each_round_is_also_paired_with_the_round_before_in_its_family() -> None:
+    cost = RecipeCost(demo_seconds=60.0)
+    first = [True] * 4 + [False] * 16
+    second = [True] * 12 + [False] * 8  # 8 seeds won over round 1, none lost
+    third = [True] * 10 + [False] * 10  # 2 seeds lost to round 2
+    text = render_recipes(
+        [
+            _entry("demos-50", "vt-bridge", first, cost),
+            _entry("dagger-operator-r1", "vt-bridge", first, cost),
+            _entry("dagger-operator-r2", "vt-bridge", second, cost),
+            _entry("dagger-operator-r3", "vt-bridge", third, cost),
+            _entry("demos-100", "vt-bridge", second, cost),
+            _entry("demos-200", "vt-bridge", third, cost),
+        ]
+    )
+
+    def row(recipe: str) -> str:
+        return next(line for line in text.splitlines() if line.startswith(f"| {recipe} |"))
+
+    assert f"vs dagger-operator-r1 8/0, p={mcnemar_exact(8, 0):.2g}" in row("dagger-operator-r2")
+    assert f"vs dagger-operator-r2 0/2, p={mcnemar_exact(0, 2):.2g}" in row("dagger-operator-r3")
+    assert f"vs demos-100 0/2, p={mcnemar_exact(0, 2):.2g}" in row("demos-200")
+    # The step before round 1 and demos-100 is the baseline, paired already.
+    for recipe in ("dagger-operator-r1", "demos-100", "demos-50"):
+        assert "; vs " not in row(recipe)
+
+
+def test_the_step_before_is_found_by_count_within_the_family_only() -> None:
+    recipes = ["demos-50", "demos-25", "demos-200", "demos-100", "dagger-operator-r2"]
+    recipes += ["dagger-operator-r1", "disturb-press0.3-50"]
+    assert previous_in_family("demos-200", recipes) == "demos-100"
+    assert previous_in_family("demos-100", recipes) is None  # the baseline
+    assert previous_in_family("demos-25", recipes) is None
+    assert previous_in_family("dagger-operator-r2", recipes) == "dagger-operator-r1"
+    assert previous_in_family("disturb-press0.3-50", recipes) is None
+    assert previous_in_family("demos-200", ["demos-200", "demos-25"]) == "demos-25"
