@@ -88,6 +88,7 @@ def render_recipes(entries: list[dict], baseline: str = BASELINE_RECIPE) -> str:
         "|" + " --- |" * (len(tasks) + 2),
     ]
     for recipe in recipes:
+        previous = previous_in_family(recipe, recipes, baseline)
         for method in methods:
             cells = []
             for task in tasks:
@@ -98,7 +99,6 @@ def render_recipes(entries: list[dict], baseline: str = BASELINE_RECIPE) -> str:
                 base = by.get((baseline, method, task))
                 cell = f"{_rate(e['n_strict'], e['trials'])}, loose {e['n_loose']}/{e['trials']}"
                 cell += _paired(e, base)
-                previous = previous_in_family(recipe, recipes, baseline)
                 before = by.get((previous, method, task))
                 if before is not None:
                     cell += f"; vs {previous}" + _paired(e, before).removeprefix(",")
