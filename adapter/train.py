@@ -16,7 +16,6 @@ from pathlib import Path
 
 import numpy as np
 import torch
-from tqdm import tqdm
 
 from adapter.batching import Batch, ChunkBatcher
 from adapter.checkpoint import (
@@ -31,13 +30,16 @@ from adapter.train_config import TrainConfig
 from core.errors import ConfigError, InputFileError, OutputExistsError
 from core.run.atomic_file import write_json_atomic
 from core.run.interrupt_guard import InterruptGuard
+from core.run.precision import LEGACY_PRECISION
 from core.run.random_state import RandomState
 from core.run.resume import check_same_residuals
 from core.run.run_folder import CONFIG, latest_checkpoint, load_run_config
 from core.run.run_status import write_status
 from core.run.settings_check import check_resumed_training
+from core.run.train_loop import LoopSettings, TrainLoop, make_optimizer
 from dataset.residuals.store import ResidualDataset
 from dataset.residuals.union import open_residual_sets
+from dataset.torch_threads import use_training_threads
 
 
 def split_episodes(count: int, fraction: float, seed: int) -> tuple[list[int], list[int]]:
@@ -151,13 +153,15 @@ def train_adapter(
         check_same_residuals(run, saved, manifest, residuals, dims, adapter.to_dict())
         check_resumed_training(run / CONFIG, saved.get("train"), asdict(cfg), given)
         try:
-            cfg = TrainConfig(**{**saved["train"], "steps": cfg.steps, "device": cfg.device})
+            stored = {"precision": LEGACY_PRECISION.value, **saved["train"]}
+            cfg = TrainConfig(**{**stored, "steps": cfg.steps, "device": cfg.device})
         except (KeyError, TypeError) as exc:
             raise InputFileError(run / CONFIG, f"no training configuration ({exc})") from None
     else:
         if init is not None:
             adapter = _init_config(Path(init), dims)
         adapter = AdapterConfig(**{**(adapter or AdapterConfig()).to_dict(), **dims})
+    use_training_threads()
     torch.manual_seed(cfg.seed)
     train_eps, val_eps = split_episodes(
         int(manifest["counts"]["episodes"]), cfg.val_fraction, cfg.seed
@@ -175,7 +179,7 @@ def train_adapter(
     if init is not None and not resume:
         load_weights(model, latest_checkpoint(Path(init)))  # checked by _init_config
     model.to(cfg.device)
-    optimizer = torch.optim.AdamW(model.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
+    optimizer = make_optimizer(model.parameters(), cfg.lr, cfg.weight_decay, cfg.device)
     start, metrics, random = 0, {}, None
     if resume:
         start, metrics, random = resume_from_checkpoint(run, cfg.steps, model, optimizer, log)
@@ -206,20 +210,16 @@ def train_adapter(
         )
         if random is not None:  # draw on as the uninterrupted run would
             random.restore(numpy_rng=batcher.rng)
-        bar = tqdm(total=cfg.steps, initial=start, desc="train-adapter", disable=not progress)
-        step = start
-        model.train()
-        while step < cfg.steps and guard.signum is None:
-            batch = batcher.sample().to(cfg.device)
-            loss = weighted_loss(model, batch, cfg.contact_weight)
-            optimizer.zero_grad()
-            loss.backward()
-            torch.nn.utils.clip_grad_norm_(model.parameters(), 1.0)
-            optimizer.step()
-            step += 1
-            metrics = {"step": step, "train_loss": float(loss.detach())}
-            bar.update(1)
-            bar.set_postfix(loss=f"{metrics['train_loss']:.4f}")
+        settings = LoopSettings(
+            cfg.steps, 1.0, cfg.precision, cfg.device, "train-adapter", progress
+        )
+
+        def loss_of() -> torch.Tensor:
+            return weighted_loss(model, batcher.sample().to(cfg.device), cfg.contact_weight)
+
+        def after(step: int, loss: float) -> str:
+            nonlocal metrics
+            metrics = {"step": step, "train_loss": loss}
             done = step >= cfg.steps
             if step % cfg.eval_every == 0 or done:
                 metrics["fit_loss"] = evaluate(model, train_data, cfg, conditioning)["loss"]
@@ -231,7 +231,9 @@ def train_adapter(
                 write_status(run, step, cfg.steps)
                 if not progress:  # the bar's stand-in in a log
                     log(f"{run}: step {step} of {cfg.steps}, {_losses(metrics)}")
-        bar.close()
+            return f"loss={loss:.4f}"
+
+        step, _ = TrainLoop(settings, model, optimizer, guard).run(start, loss_of, after)
         if guard.signum is not None and step < cfg.steps:
             if latest_checkpoint(run) is None or step % cfg.checkpoint_every:
                 state = {**metrics, "interrupted": True}

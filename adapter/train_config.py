@@ -7,6 +7,7 @@ import math
 from dataclasses import dataclass
 
 from core.errors import ConfigError, require_positive, require_seed
+from core.run.precision import Precision
 
 
 @dataclass(frozen=True)
@@ -27,8 +28,11 @@ class TrainConfig:
     eval_every: int = 500
     checkpoint_every: int = 500
     device: str = "cpu"
+    precision: str = Precision.BFLOAT16.value
+    """The dtype the loss is computed in (``core.run.precision``); weights stay float32."""
 
     def __post_init__(self) -> None:
+        Precision.parse(self.precision)
         require_positive("--steps", self.steps)
         require_positive("chunks_per_batch", self.chunks_per_batch)
         require_positive("steps_per_chunk", self.steps_per_chunk)

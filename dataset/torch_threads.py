@@ -25,6 +25,21 @@ counts, and a closed loop grows those last bits into a different trial: with it 
 trial depends on its seed alone. A batch-1 chunk is about a millisecond on one thread."""
 
 
+TRAIN_THREADS = 1
+"""torch threads of a training (backbone, adapter, refiner), whatever the cores. These models
+are small (0.3-1M parameters, 128-wide layers): a step's matrices are too small for a second
+thread to pay its barriers back. On this 2-core machine one thread ran the adapter at 15
+steps/s and the embedded ACT at 9 beside another busy process, where two threads alone had run
+them at 9-10 and 7-10 (``docs/performance.md``). The other core is free for a second training
+or the trials (``study.benchmark`` trains the adapter and the refiner side by side)."""
+
+
+def use_training_threads() -> int:
+    """Set :data:`TRAIN_THREADS` for a training; returns it."""
+    torch.set_num_threads(TRAIN_THREADS)
+    return TRAIN_THREADS
+
+
 def cores_available() -> int:
     """CPU cores this process may run on: its affinity mask (not the machine's core count),
     and no more than ``OMP_NUM_THREADS`` when the user set it (two jobs sharing a machine)."""

@@ -6,6 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from core.errors import require_positive, require_seed
+from core.run.precision import Precision
 
 
 @dataclass(frozen=True)
@@ -29,7 +30,11 @@ class BackboneTrainConfig:
     """The force-backbone baseline: the estimated wrench (6) and external joint torques (7)
     join the joint state in ``observation.state`` (21 dims)."""
 
+    precision: str = Precision.BFLOAT16.value
+    """The dtype the loss is computed in (``core.run.precision``); weights stay float32."""
+
     def __post_init__(self) -> None:
+        Precision.parse(self.precision)
         require_positive("--steps", self.steps)
         require_positive("--batch-size", self.batch_size)
         require_positive("lr", self.lr)

@@ -23,15 +23,16 @@ from pathlib import Path
 
 import numpy as np
 import torch
-from tqdm import tqdm
 
 from adapter.checkpoint import load_optimizer, load_weights, save_optimizer
 from core.errors import ConfigError, InputFileError, OutputExistsError
 from core.partial import partial_path
 from core.run.atomic_file import write_failure
 from core.run.interrupt_guard import InterruptGuard
+from core.run.precision import LEGACY_PRECISION
 from core.run.random_state import RandomState
 from core.run.settings_check import check_resumed_training
+from core.run.train_loop import LoopSettings, TrainLoop, make_optimizer
 from dataset.backbones.lerobot_policy import SUMMARY
 from dataset.features import ACTION, EFFORT, ENV_STATE, STATE, WRENCH
 from dataset.force_state import (
@@ -42,6 +43,7 @@ from dataset.force_state import (
     stats_with_force,
 )
 from dataset.lerobot_root import open_dataset
+from dataset.torch_threads import use_training_threads
 from study.training.backbone_train_config import BackboneTrainConfig
 
 TRAIN_STATE = "training_state"
@@ -124,6 +126,38 @@ class _Chunks(torch.utils.data.Dataset):
         }
 
 
+class _EpochBatches:
+    """The loader's batches, epoch after epoch, with where the loop is in its epoch: a
+    resumed loop reshuffles the epoch it was in as it was and skips the batches it had drawn,
+    then restores torch's global stream (dropout) as it was at the checkpoint."""
+
+    def __init__(self, loader, gen: torch.Generator, random: RandomState | None) -> None:
+        self.loader, self.gen, self.random = loader, gen, random
+        self.skip = 0 if random is None else random.drawn
+        self.epoch, self.drawn = gen.get_state(), self.skip
+        self._batches = None
+
+    def next(self) -> dict:
+        while True:
+            if self._batches is None:
+                self.epoch, self.drawn = self.gen.get_state(), 0
+                self._batches = iter(self.loader)
+            batch = next(self._batches, None)
+            if batch is None:
+                self._batches = None
+                continue
+            self.drawn += 1
+            if not self.skip:
+                return batch
+            self.skip -= 1
+            if self.random is not None and not self.skip:
+                self.random.restore()  # dropout's stream as at the checkpoint
+
+    def state(self) -> RandomState:
+        """Every stream now, with the epoch's start and the batches drawn since."""
+        return RandomState.capture(self.epoch, drawn=self.drawn)
+
+
 def train_backbone(
     root: str | Path,
     out: str | Path,
@@ -147,6 +181,7 @@ def train_backbone(
     from lerobot.policies.factory import make_policy, make_pre_post_processors
     from lerobot.utils.feature_utils import dataset_to_policy_features
 
+    use_training_threads()
     torch.manual_seed(cfg.seed)
     feats = dataset_to_policy_features(ds.meta.features)
     stored = ds.meta.features[STATE]
@@ -177,7 +212,7 @@ def train_backbone(
     policy = make_policy(act, ds_meta=ds.meta)
     pre, post = make_pre_post_processors(act, dataset_stats=stats)
     data = _Chunks(ds, cfg.chunk_size, cfg.with_force)
-    optimizer = torch.optim.AdamW(policy.parameters(), lr=cfg.lr, weight_decay=1e-4)
+    optimizer = make_optimizer(policy.parameters(), cfg.lr, 1e-4)
 
     def summarize(step: int, loss_value: float) -> dict:
         return {
@@ -203,11 +238,8 @@ def train_backbone(
             random = RandomState.load(out / TRAIN_STATE)
             log(f"{out}: resuming from step {step} of {cfg.steps}")
         gen = torch.Generator().manual_seed(cfg.seed + step)
-        skip = 0
         if random is not None:
-            # the epoch in progress, reshuffled as it was, minus its drawn batches
-            random.restore(generator=gen)
-            skip = random.drawn
+            random.restore(generator=gen)  # the epoch in progress, reshuffled as it was
         loader = torch.utils.data.DataLoader(
             data,
             batch_size=cfg.batch_size,
@@ -215,37 +247,25 @@ def train_backbone(
             generator=gen,
             drop_last=len(data) > cfg.batch_size,
         )
-        policy.train()
-        bar = tqdm(total=cfg.steps, initial=step, desc="train-backbone", disable=not progress)
-        epoch, drawn = gen.get_state(), skip
-        while step < cfg.steps and guard.signum is None:
-            epoch, drawn = gen.get_state(), 0
-            for batch in loader:
-                drawn += 1
-                if skip:
-                    skip -= 1
-                    if random is not None and not skip:
-                        random.restore()  # dropout's stream as at the checkpoint
-                    continue
-                loss, _ = policy.forward(pre(batch))
-                optimizer.zero_grad()
-                loss.backward()
-                torch.nn.utils.clip_grad_norm_(policy.parameters(), 10.0)
-                optimizer.step()
-                step += 1
-                loss_value = float(loss.detach())
-                bar.update(1)
-                bar.set_postfix(loss=f"{loss_value:.4f}")
-                if step >= cfg.steps or guard.signum is not None:
-                    break
-                if step % cfg.checkpoint_every == 0:
-                    random = RandomState.capture(epoch, drawn=drawn)
-                    _save(out, policy, pre, post, optimizer, summarize(step, loss_value), random)
-                    if not progress:
-                        log(f"{out}: step {step} of {cfg.steps}, loss {loss_value:.4f}")
-        bar.close()
+        batches = _EpochBatches(loader, gen, random)
+        settings = LoopSettings(
+            cfg.steps, 10.0, cfg.precision, desc="train-backbone", progress=progress
+        )
+
+        def loss_of() -> torch.Tensor:
+            return policy.forward(pre(batches.next()))[0]
+
+        def after(done: int, loss: float) -> None:
+            if done < cfg.steps and done % cfg.checkpoint_every == 0:
+                _save(out, policy, pre, post, optimizer, summarize(done, loss), batches.state())
+                if not progress:
+                    log(f"{out}: step {done} of {cfg.steps}, loss {loss:.4f}")
+
+        start = step
+        step, last = TrainLoop(settings, policy, optimizer, guard).run(start, loss_of, after)
+        loss_value = last if step > start else loss_value
         summary = summarize(step, loss_value)
-        _save(out, policy, pre, post, optimizer, summary, RandomState.capture(epoch, drawn=drawn))
+        _save(out, policy, pre, post, optimizer, summary, batches.state())
         if not summary["finished"]:
             guard.raise_if_interrupted(
                 f"{out}: checkpoint of step {step} of {cfg.steps} kept, marked unfinished; "
@@ -268,7 +288,8 @@ def _resumed_config(
     if cfg.steps < int(summary["steps"]):
         raise ConfigError(f"--steps {cfg.steps}: {out} already has {summary['steps']} steps")
     try:
-        return BackboneTrainConfig(**{**summary["train"], "steps": cfg.steps})
+        stored = {"precision": LEGACY_PRECISION.value, **summary["train"]}
+        return BackboneTrainConfig(**{**stored, "steps": cfg.steps})
     except (KeyError, TypeError) as exc:
         raise InputFileError(out / SUMMARY, f"no training configuration ({exc})") from None
 

@@ -12,7 +12,6 @@ from pathlib import Path
 
 import numpy as np
 import torch
-from tqdm import tqdm
 
 from adapter.checkpoint import load_weights, resume_from_checkpoint, save_checkpoint
 from adapter.train import split_episodes
@@ -25,12 +24,15 @@ from core.errors import (
 )
 from core.run.atomic_file import write_json_atomic
 from core.run.interrupt_guard import InterruptGuard
+from core.run.precision import LEGACY_PRECISION, Precision
 from core.run.random_state import RandomState
 from core.run.resume import check_same_residuals
 from core.run.run_folder import CONFIG, latest_checkpoint, load_run_config
 from core.run.run_status import write_status
 from core.run.settings_check import check_resumed_training
+from core.run.train_loop import LoopSettings, TrainLoop, make_optimizer
 from dataset.residuals.store import ResidualDataset, check_residual_set
+from dataset.torch_threads import use_training_threads
 from study.training.refiner import ChunkRefiner, RefinerConfig
 
 
@@ -42,8 +44,11 @@ class RefinerTrainConfig:
     seed: int = 0
     val_fraction: float = 0.2
     checkpoint_every: int = 500
+    precision: str = Precision.BFLOAT16.value
+    """The dtype the loss is computed in (``core.run.precision``); weights stay float32."""
 
     def __post_init__(self) -> None:
+        Precision.parse(self.precision)
         require_positive("--steps", self.steps)
         require_positive("batch_size", self.batch_size)
         require_positive("lr", self.lr)
@@ -97,9 +102,11 @@ def train_refiner(
         model_cfg = refiner_config_of(run, saved)
         check_same_residuals(run, saved, manifest, residuals, dims, model_cfg.to_dict())
         check_resumed_training(run / CONFIG, saved.get("train"), asdict(cfg), given)
-        cfg = RefinerTrainConfig(**{**saved["train"], "steps": cfg.steps})
+        stored = {"precision": LEGACY_PRECISION.value, **saved["train"]}
+        cfg = RefinerTrainConfig(**{**stored, "steps": cfg.steps})
     else:
         model_cfg = RefinerConfig(**{**(model_cfg or RefinerConfig()).to_dict(), **dims})
+    use_training_threads()
     torch.manual_seed(cfg.seed)
     train_eps, val_eps = split_episodes(
         int(manifest["counts"]["episodes"]), cfg.val_fraction, cfg.seed
@@ -109,7 +116,7 @@ def train_refiner(
         raise InputFileError(residuals, "has no chunks")
     model = ChunkRefiner(model_cfg)
     model.set_statistics(stats)
-    optimizer = torch.optim.AdamW(model.parameters(), lr=cfg.lr, weight_decay=1e-4)
+    optimizer = make_optimizer(model.parameters(), cfg.lr, 1e-4)
     start, metrics, random = 0, {}, None
     if resume:
         start, metrics, random = resume_from_checkpoint(run, cfg.steps, model, optimizer, log)
@@ -133,26 +140,25 @@ def train_refiner(
         gen = torch.Generator().manual_seed(cfg.seed + start)
         if random is not None:  # draw on as the uninterrupted run would
             random.restore(generator=gen)
-        loss_value = float(metrics.get("train_loss", "nan"))
-        step = start
-        bar = tqdm(total=cfg.steps, initial=start, desc="train-refiner", disable=not progress)
-        while step < cfg.steps and guard.signum is None:
+        settings = LoopSettings(
+            cfg.steps, 1.0, cfg.precision, desc="train-refiner", progress=progress
+        )
+
+        def loss_of() -> torch.Tensor:
             idx = torch.randint(len(a0), (cfg.batch_size,), generator=gen)
-            loss = model.bridge_loss(a0[idx], res[idx], force[idx], mask[idx])
-            optimizer.zero_grad()
-            loss.backward()
-            torch.nn.utils.clip_grad_norm_(model.parameters(), 1.0)
-            optimizer.step()
-            step += 1
-            loss_value = float(loss.detach())
-            bar.update(1)
+            return model.bridge_loss(a0[idx], res[idx], force[idx], mask[idx])
+
+        def after(step: int, loss: float) -> None:
             if step % cfg.checkpoint_every == 0 or step == cfg.steps:
-                state = {"train_loss": loss_value}
+                state = {"train_loss": loss}
                 save_checkpoint(run, step, model, optimizer, state, RandomState.capture(gen))
                 write_status(run, step, cfg.steps)
                 if not progress:  # the bar's stand-in in a log
-                    log(f"{run}: step {step} of {cfg.steps}, loss {loss_value:.4f}")
-        bar.close()
+                    log(f"{run}: step {step} of {cfg.steps}, loss {loss:.4f}")
+
+        step, loss_value = TrainLoop(settings, model, optimizer, guard).run(start, loss_of, after)
+        if step == start:
+            loss_value = float(metrics.get("train_loss", "nan"))
         if guard.signum is not None and step < cfg.steps:
             if latest_checkpoint(run) is None or step % cfg.checkpoint_every:
                 state = {"train_loss": loss_value, "interrupted": True}

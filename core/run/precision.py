@@ -1,0 +1,27 @@
+"""The precision a training computes its loss in, apart from the loop so that the command
+line and the trainers' settings read it without loading torch."""
+
+from __future__ import annotations
+
+from enum import StrEnum
+
+from core.errors import ConfigError
+
+
+class Precision(StrEnum):
+    """The dtype a trainer's loss is computed in (the weights stay float32)."""
+
+    FLOAT32 = "float32"
+    BFLOAT16 = "bfloat16"
+
+    @classmethod
+    def parse(cls, value: str) -> Precision:
+        try:
+            return cls(value)
+        except ValueError:
+            known = ", ".join(p.value for p in cls)
+            raise ConfigError(f"unknown precision {value!r}; known: {known}") from None
+
+
+LEGACY_PRECISION = Precision.FLOAT32
+"""The precision of a run whose stored settings name none (trained before the setting)."""

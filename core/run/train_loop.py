@@ -1,0 +1,113 @@
+"""One training loop for every trainer (backbone, adapter, refiner, privileged adapter).
+
+Each trainer says how to draw a batch and compute its loss, and what to do after a step
+(evaluate, checkpoint, log); the loop owns what they share, and so every speed-up lands once:
+
+- the optimiser: AdamW with the fused kernel (one pass over all parameters instead of a
+  dozen small ops per tensor);
+- the precision: the loss is computed under ``torch.autocast`` in bfloat16 where asked (the
+  default); the weights, the gradients and the optimiser stay float32, and so does every
+  checkpoint. On a CPU with native bfloat16 (AVX512-BF16) a step took 0.6 of its float32 time
+  for the embedded ACT and 0.75 for the adapter (``docs/performance.md``);
+- the step itself: zero the gradients, backward, clip the gradient norm, step;
+- the stop between steps on SIGINT or SIGTERM (``core.run.interrupt_guard``) and the bar.
+
+The loop is deterministic: the same seed and data give the same weights on one machine.
+"""
+
+from __future__ import annotations
+
+import contextlib
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass
+
+import torch
+from tqdm import tqdm
+
+from core.run.interrupt_guard import InterruptGuard
+from core.run.precision import Precision
+
+
+def make_optimizer(
+    parameters: Iterable[torch.nn.Parameter], lr: float, weight_decay: float, device: str = "cpu"
+) -> torch.optim.AdamW:
+    """AdamW with the fused kernel on the CPU and on CUDA; its state dict is the plain
+    AdamW's, so checkpoints load either way."""
+    fused = torch.device(device).type in ("cpu", "cuda")
+    return torch.optim.AdamW(parameters, lr=lr, weight_decay=weight_decay, fused=fused)
+
+
+def autocast(precision: Precision | str, device: str = "cpu") -> contextlib.AbstractContextManager:
+    """The context a loss is computed in: bfloat16 autocast, or nothing for float32."""
+    if Precision.parse(str(precision)) is Precision.FLOAT32:
+        return contextlib.nullcontext()
+    return torch.autocast(torch.device(device).type, dtype=torch.bfloat16)
+
+
+@dataclass(frozen=True)
+class LoopSettings:
+    """How a trainer's loop runs: how far, in what precision, and what it shows."""
+
+    steps: int
+    """Optimiser steps in all (a resumed loop starts at its checkpoint's)."""
+    clip: float
+    """Gradient-norm clip (L2, over all parameters)."""
+    precision: Precision = Precision.BFLOAT16
+    device: str = "cpu"
+    desc: str = "train"
+    """The progress bar's label (the command's name)."""
+    progress: bool = True
+
+
+class TrainLoop:
+    """Runs ``loss_of()`` and an optimiser step until ``steps`` or a signal.
+
+    ``loss_of`` draws its own batch and returns the scalar loss (computed here under the
+    loop's precision); ``after(step, loss)`` runs after each step with the step count done
+    and the loss as a float, and may return a text for the bar's postfix.
+    """
+
+    def __init__(
+        self,
+        settings: LoopSettings,
+        model: torch.nn.Module,
+        optimizer: torch.optim.Optimizer,
+        guard: InterruptGuard,
+    ) -> None:
+        self.settings = settings
+        self.model = model
+        self.optimizer = optimizer
+        self.guard = guard
+
+    def step(self, loss_of: Callable[[], torch.Tensor]) -> float:
+        """One optimiser step; returns its loss."""
+        s = self.settings
+        with autocast(s.precision, s.device):
+            loss = loss_of()
+        self.optimizer.zero_grad(set_to_none=True)
+        loss.backward()
+        torch.nn.utils.clip_grad_norm_(self.model.parameters(), s.clip)
+        self.optimizer.step()
+        return float(loss.detach())
+
+    def run(
+        self,
+        start: int,
+        loss_of: Callable[[], torch.Tensor],
+        after: Callable[[int, float], str | None] = lambda step, loss: None,
+    ) -> tuple[int, float]:
+        """Steps from ``start`` on; returns (steps done, the last loss; NaN if none ran)."""
+        s = self.settings
+        step, loss_value = start, float("nan")
+        bar = tqdm(total=s.steps, initial=start, desc=s.desc, disable=not s.progress)
+        self.model.train()
+        try:
+            while step < s.steps and self.guard.signum is None:
+                loss_value = self.step(loss_of)
+                step += 1
+                bar.update(1)
+                postfix = after(step, loss_value)
+                bar.set_postfix_str(postfix or f"loss={loss_value:.4f}", refresh=False)
+        finally:
+            bar.close()
+        return step, loss_value
