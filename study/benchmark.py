@@ -128,9 +128,15 @@ def build_the_residuals(study: TaskStudy, backbone: Backbone) -> None:
 
 
 def train_the_methods(study: TaskStudy) -> None:
-    """Each chosen method's run, trained as its entry says."""
-    for run in _study_runs(study):
-        run.train(study.job(study.base / run.folder, run.residuals))
+    """Each chosen method's run, trained as its entry says, side by side where the cores
+    allow (``study.training.side_by_side``: the runs read the residuals and the backbone
+    only, never each other)."""
+    from study.training.side_by_side import train_side_by_side
+
+    jobs = [
+        (run.train, study.job(study.base / run.folder, run.residuals)) for run in _study_runs(study)
+    ]
+    train_side_by_side(jobs)
 
 
 def correction_loop(study: TaskStudy, backbone: Backbone) -> list[tuple[str, Path]]:
