@@ -43,11 +43,13 @@ def slots(count: int, cores: int | None = None) -> int:
     return max(1, min(count, cores // TRAIN_THREADS))
 
 
-def train_side_by_side(jobs: Sequence[tuple[Callable[[TrainJob], None], TrainJob]]) -> None:
-    """Run each ``train(job)``; side by side where the cores allow and no job has an executor
-    (a Ray executor places its own work), else one after the other in this process.
-    ``train`` must be a module-level function (a spawned process imports it by name)."""
-    width = slots(len(jobs))
+def train_side_by_side(
+    jobs: Sequence[tuple[Callable[[TrainJob], None], TrainJob]], width: int | None = None
+) -> None:
+    """Run each ``train(job)``; ``width`` at a time (default :func:`slots`) where no job has
+    an executor (a Ray executor places its own work), else one after the other in this
+    process. ``train`` must be a module-level function (a spawned process imports it)."""
+    width = slots(len(jobs)) if width is None else width
     if width < 2 or any(job.executor is not None for _, job in jobs):
         for train, job in jobs:
             train(job)
