@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 
-from core.errors import require_output
+from core.errors import require_output, require_positive
 from dataset.backbones.registry import BACKBONE_KINDS, backbone_factory
 from dataset.lerobot_root import require_dataset
 from dataset.residuals.choices import Space, Target
@@ -17,6 +18,8 @@ from dataset.video_codecs import CODECS
 
 def _cmd_export(args: argparse.Namespace) -> int:
     require_output("--out", args.out, may_exist=True, folder=True)
+    if args.workers is not None:
+        require_positive("--workers", args.workers)
     from dataset.export import export
 
     report = export(
@@ -29,6 +32,7 @@ def _cmd_export(args: argparse.Namespace) -> int:
         log=lambda line: print(line, file=sys.stderr),
         progress=not args.quiet,
         quiet=args.quiet,
+        workers=args.workers or len(os.sched_getaffinity(0)),
     )
     if args.quiet:
         return 0
@@ -99,6 +103,13 @@ def register(sub: argparse._SubParsersAction) -> None:
         action="store_true",
         help="observation.state = joints, gripper, wrench (6) and external joint torques (7), "
         "21 named dims, so stock lerobot policies see force; the separate features stay",
+    )
+    p.add_argument(
+        "--workers",
+        type=int,
+        default=None,
+        help="a new dataset is written in this many parts side by side, then joined "
+        "(default: one per CPU core this process may use); an append is written in one",
     )
     p.add_argument(
         "--quiet",

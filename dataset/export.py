@@ -12,43 +12,26 @@ from __future__ import annotations
 
 import shutil
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
-import numpy as np
 from tqdm import tqdm
 
 from core.errors import ConfigError, InputFileError, VtbError
 from core.run.copy_tree import copy_tree
 from dataset.export_append import require_columns, require_state_layout, stored_features
 from dataset.export_leftovers import BUILDING, REPLACED, clean_leftovers, work_folder
+from dataset.export_parts import split, write_in_parts
+from dataset.export_writer import Layout, add_episodes, close_quietly, create_dataset, image_size
 from dataset.features import (
-    ACTION,
-    CAMERAS,
-    DISTURBANCE,
-    EFFORT,
-    FPS,
-    INTERVENING,
-    POLICY_COMMAND,
-    RECORDING_ID,
-    ROBOT_TYPE,
-    SHARED_KEYS,
-    STATE,
-    WRENCH,
-    EpisodeFrames,
-    decode_jpeg,
-    episode_frames,
     image_key,
-    lerobot_features,
 )
-from dataset.force_state import FORCE_STATE_NAMES, PLAIN_STATE_NAMES, state_with_force
+from dataset.force_state import FORCE_STATE_NAMES, PLAIN_STATE_NAMES
 from dataset.lerobot_root import require_dataset
 from dataset.library_noise import library_noise
-from dataset.operator_column import OPERATOR, operator_label
 from dataset.sources import SourceEntry, read_sources, write_sources
 from dataset.video_codecs import CODECS, Codec
 from recorder.reader import episode_files, read_episode
-from recorder.recorded_episode import RecordedEpisode
 
 
 @dataclass
@@ -58,41 +41,6 @@ class ExportReport:
     skipped: list[str] = field(default_factory=list)
     """One line per file left out, with the reason."""
     frames: int = 0
-
-
-def _image_size(episode: RecordedEpisode) -> tuple[int, int]:
-    if set(episode.images) != set(CAMERAS):
-        raise InputFileError(
-            episode.path, f"needs both cameras {CAMERAS}, has {sorted(episode.images)}"
-        )
-    h, w = decode_jpeg(episode.images["left"][0]).shape[:2]
-    return h, w
-
-
-def _frames(episode: RecordedEpisode, with_force: bool) -> EpisodeFrames:
-    frames = episode_frames(episode)
-    if not with_force:
-        return frames
-    v = frames.values
-    return EpisodeFrames(
-        {**v, STATE: state_with_force(v[STATE], v[WRENCH], v[EFFORT])}, frames.task
-    )
-
-
-def _shared_columns(frames: EpisodeFrames, features: set[str]) -> EpisodeFrames:
-    """Match the dataset's columns: a dataset created without the shared-control columns
-    drops them; one created with them gives an episode without them (a demonstration, the
-    operator driving alone) its action as the policy command and intervening 0."""
-    v = dict(frames.values)
-    if POLICY_COMMAND not in features:
-        for key in SHARED_KEYS:
-            v.pop(key, None)
-    elif POLICY_COMMAND not in v:
-        v[POLICY_COMMAND] = v[ACTION].copy()
-        v[INTERVENING] = v[ACTION][:, :1] * 0.0
-    if DISTURBANCE in features and DISTURBANCE not in v:  # an undisturbed episode
-        v[DISTURBANCE] = np.zeros((len(v[ACTION]), 3), np.float32)
-    return EpisodeFrames(v, frames.task)
 
 
 @dataclass(frozen=True)
@@ -162,12 +110,14 @@ def export(
     log: Callable[[str], None] = print,
     progress: bool = True,
     quiet: bool = False,
+    workers: int = 1,
 ) -> ExportReport:
     """Convert recordings into ``root`` (created or appended to); see the module doc. Appending
     keeps the dataset's state layout: ``state_with_force`` must match it. Every check runs
     before lerobot is imported. Without ``progress`` no bar is drawn, lerobot's own included;
     ``quiet`` logs only unreadable files and leftovers removed, and silences the libraries
-    (:mod:`dataset.library_noise`)."""
+    (:mod:`dataset.library_noise`). ``workers`` > 1 writes a new dataset in that many parts
+    side by side (:mod:`dataset.export_parts`); an append is written in one."""
     if codec not in CODECS:
         raise ConfigError(f"unknown codec {codec!r}; known: {', '.join(CODECS)}")
     root = Path(root)
@@ -215,6 +165,8 @@ def export(
             progress=progress,
             disturbed=bool(disturbed),
             shared=bool(shared),
+            workers=workers,
+            quiet=quiet,
         )
     return report
 
@@ -233,72 +185,47 @@ def _write(
     progress: bool,
     disturbed: bool = False,
     shared: bool = False,
+    workers: int = 1,
+    quiet: bool = False,
 ) -> None:
-    """Build the dataset in a work folder beside ``root`` and move it into place."""
+    """Build the dataset in a work folder beside ``root`` and move it into place: a new one
+    in parts side by side when ``workers`` > 1 (:mod:`dataset.export_parts`)."""
     from lerobot.configs.video import RGBEncoderConfig
     from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
     tmp = work_folder(root, BUILDING)
-    encoder = RGBEncoderConfig(vcodec=codec)
+    entries = list(existing)
+
+    def added(entry: SourceEntry, frames: int) -> None:
+        entries.append(entry)
+        report.added.append(entry.episode_id)
+        report.frames += frames
+        bar.update(1)
+
     ds = None
+    bar = tqdm(total=len(chosen), desc="export", unit="ep", disable=not progress)
     try:
         if existing:
             copy_tree(root, tmp)
+            encoder = RGBEncoderConfig(vcodec=codec)
             ds = LeRobotDataset.resume(repo_id, root=tmp, rgb_encoder=encoder, video_backend="pyav")
             size = tuple(ds.meta.features[image_key("left")]["shape"][:2])
         else:
-            first = read_episode(chosen[0])
-            size = _image_size(first)
-            ds = LeRobotDataset.create(
-                repo_id,
-                FPS,
-                lerobot_features(
-                    *size,
-                    state_names,
-                    shared=shared,
-                    disturbed=disturbed,
-                ),
-                root=tmp,
-                robot_type=ROBOT_TYPE,
-                use_videos=True,
-                rgb_encoder=encoder,
-                video_backend="pyav",
-            )
-        entries = list(existing)
-        index = len(existing)
-        bar = tqdm(total=len(chosen), desc="export", unit="ep", disable=not progress)
-        for path in chosen:
-            ep = read_episode(path)
-            if _image_size(ep) != size:
-                skip(f"{path}: camera size {_image_size(ep)} differs from {size}")
-                continue
-            frames = _shared_columns(_frames(ep, state_with_force), set(ds.meta.features))
-            for i in range(len(ep)):
-                frame: dict = frames.frame(i)
-                for cam in CAMERAS:
-                    frame[image_key(cam)] = decode_jpeg(ep.images[cam][i])
-                frame["task"] = frames.task
-                if RECORDING_ID in ds.meta.features:  # absent in exports older than the column
-                    frame[RECORDING_ID] = ep.episode_id
-                if OPERATOR in ds.meta.features:
-                    frame[OPERATOR] = operator_label(ep.header)
-                ds.add_frame(frame)
-            ds.save_episode()
-            entries.append(
-                SourceEntry(
-                    index,
-                    ep.episode_id,
-                    str(path),
-                    ep.complete,
-                    ep.outcome.success_strict if ep.outcome else None,
-                )
-            )
-            index += 1
-            report.added.append(ep.episode_id)
-            report.frames += len(ep)
-            bar.update(1)
+            size = image_size(read_episode(chosen[0]))
+        layout = Layout(size, state_names, state_with_force, shared, disturbed)
+        if not existing and len(split(chosen, workers)) > 1:
+            results = write_in_parts(chosen, tmp, root, repo_id, codec, layout, workers, quiet)
+            for part in results:
+                for line in part.skipped:
+                    skip(line)
+                for entry, frames in part.added:
+                    added(replace(entry, episode_index=len(entries)), frames)
+        else:
+            if ds is None:
+                ds = create_dataset(tmp, repo_id, codec, layout)
+            add_episodes(ds, chosen, layout, skip, len(existing), added)
+            ds.finalize()
         bar.close()
-        ds.finalize()
         write_sources(tmp, entries, root)
         if root.exists():
             old = work_folder(root, REPLACED)
@@ -308,12 +235,8 @@ def _write(
         else:
             tmp.rename(root)
     finally:
+        bar.close()
         if tmp.exists():
             if ds is not None:
-                # Close lerobot's writer first: its finaliser would otherwise write into the
-                # folder after it is removed.
-                try:
-                    ds.finalize()
-                except Exception:  # noqa: BLE001, S110 - the folder is discarded anyway
-                    pass
+                close_quietly(ds)
             shutil.rmtree(tmp, ignore_errors=True)

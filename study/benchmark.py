@@ -93,7 +93,14 @@ def record_and_export(study: TaskStudy) -> None:
         )
     if not study.lerobot.exists():
         log(f"[{task}] exporting")
-        export([demos], study.lerobot, repo_id=f"local/{task}", log=log, progress=False)
+        export(
+            [demos],
+            study.lerobot,
+            repo_id=f"local/{task}",
+            log=log,
+            progress=False,
+            workers=cfg.workers,
+        )
 
 
 def train_the_backbone(study: TaskStudy) -> Backbone:
@@ -129,9 +136,9 @@ def build_the_residuals(study: TaskStudy, backbone: Backbone) -> None:
 
 def train_the_methods(study: TaskStudy) -> None:
     """Each chosen method's run, trained as its entry says, side by side where the cores
-    allow (``study.training.side_by_side``: the runs read the residuals and the backbone
+    allow (``study.methods.side_by_side``: the runs read the residuals and the backbone
     only, never each other)."""
-    from study.training.side_by_side import train_side_by_side
+    from study.methods.side_by_side import train_side_by_side
 
     jobs = [
         (run.train, study.job(study.base / run.folder, run.residuals)) for run in _study_runs(study)

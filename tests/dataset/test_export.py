@@ -8,7 +8,7 @@ import pytest
 import torch
 
 from core.errors import VtbError
-from dataset import export as export_module
+from dataset import export_writer as export_module
 from dataset.export import export
 from dataset.features import ACTION, EFFORT, ENV_STATE, STATE, WRENCH
 from dataset.sources import read_sources
