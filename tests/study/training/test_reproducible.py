@@ -14,9 +14,9 @@ from core.errors import VtbError
 from core.run.run_folder import latest_checkpoint
 from dataset.residuals.choices import Target
 from study.methods.entry import TrainJob
+from study.methods.side_by_side import slots, train_side_by_side
 from study.methods.vla_touch_refiner import REFINER
 from study.methods.vt_bridge import DESIRED_ADAPTER
-from study.methods.side_by_side import slots, train_side_by_side
 from study.training.train_backbone import BackboneTrainConfig, train_backbone
 from study.training.train_refiner import RefinerTrainConfig, train_refiner
 from tests.bad_input.residual_fixture import synthetic_residuals
