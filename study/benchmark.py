@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import json
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from adapter.train_config import TrainConfig
@@ -220,6 +220,43 @@ def evaluate_the_methods(
     return results
 
 
+def evaluate_one(base: Path, task: str, cfg: StudyConfig, method: str) -> None:
+    """One method's trials on one core, in a process of its own (``train_and_evaluate``)."""
+    from study.methods.side_by_side import print_line
+
+    one = replace(cfg, methods=(method,), workers=1)
+    study = TaskStudy(task, base, one, print_line, None)
+    evaluate_the_methods(study, make_backbone(f"lerobot:{base / BACKBONE_FOLDER}"), [])
+
+
+def train_and_evaluate(study: TaskStudy) -> bool:
+    """The methods' trainings and their trials as one schedule, side by side on the cores: a
+    method's trials start on the core its training frees (the backbone's at once), while
+    the other training goes on (``study.methods.side_by_side``). False when it does not
+    apply (an executor places the work, the correction loop is asked, or one core)."""
+    from study.methods.side_by_side import Work, print_line, run_side_by_side, slots
+
+    runs = _study_runs(study)
+    if study.executor is not None or MethodName.CORRECTIONS in study.cfg.methods:
+        return False
+    if slots(len(runs) + len(study.chosen)) < 2:
+        return False
+    works = [
+        Work(
+            run.folder,
+            run.train,
+            (replace(study.job(study.base / run.folder, run.residuals), log=print_line),),
+        )
+        for run in runs
+    ]
+    for method in study.chosen:
+        needs = (method.study_run.folder,) if method.study_run is not None else ()
+        args = (study.base, study.task, study.cfg, method.name)
+        works.append(Work(f"eval {method.name}", evaluate_one, args, needs))
+    run_side_by_side(works)
+    return True
+
+
 def run_study(out: Path, cfg: StudyConfig, log=print, executor: Executor | None = None) -> Path:
     """Run the study into ``out``; returns the tables' file. ``executor`` (default: local
     processes, ``cfg.workers``) runs the recordings and the trials; on a Ray cluster with a GPU
@@ -231,7 +268,8 @@ def run_study(out: Path, cfg: StudyConfig, log=print, executor: Executor | None 
         record_and_export(study)
         backbone = train_the_backbone(study)
         build_the_residuals(study, backbone)
-        train_the_methods(study)
+        if not train_and_evaluate(study):  # else every result is on disk, read back below
+            train_the_methods(study)
         rounds = correction_loop(study, backbone)
         results += evaluate_the_methods(study, backbone, rounds)
     tables = out / "tables.md"
