@@ -13,8 +13,8 @@ Run: ``uv run python benchmarks/train_step.py [--steps 40]``.
 from __future__ import annotations
 
 import argparse
-from collections.abc import Callable
 import time
+from collections.abc import Callable
 
 import torch
 
