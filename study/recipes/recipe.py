@@ -39,4 +39,4 @@ class DemoRecipe:
 
     @staticmethod
     def parse(demos: int, disturb: str | None) -> DemoRecipe:
-        return DemoRecipe(demos, parse_disturb(disturb) if disturb else ())
+        return DemoRecipe(demos, parse_disturb(disturb) if disturb is not None else ())

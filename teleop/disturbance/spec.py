@@ -7,6 +7,7 @@ desired command plus a seeded, bounded disturbance; the label stays the operator
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 from enum import StrEnum
 
@@ -65,21 +66,34 @@ class DisturbanceSpec:
     amplitude: float
 
     def __post_init__(self) -> None:
-        bound = BOUNDS[self.family]
-        if not (math.isfinite(self.amplitude) and 0.0 < self.amplitude <= bound.largest):
-            raise ConfigError(
-                f"--disturb {self.family.value}:{self.amplitude:g}: out of range; "
-                f"{self.family.value} takes {bound.describe()}"
-            )
+        _require_in_range(self.family, self.amplitude, repr(self.amplitude))
 
     @property
     def text(self) -> str:
-        """The SPEC as written on the command line (and stored with the recording)."""
-        return f"{self.family.value}:{self.amplitude:g}"
+        """The canonical SPEC (stored with the recording, and in a recipe's name): the
+        amplitude as the shortest text that reads back as the same float, so two specs print
+        alike exactly when they compare equal."""
+        return f"{self.family.value}:{self.amplitude!r}"
+
+
+AMPLITUDE = re.compile(r"[-+]?((\d+(\.\d*)?|\.\d+)([eE][-+]?\d+)?|nan|inf(inity)?)", re.I)
+"""An amplitude as a person writes it: a sign, digits with an optional point and exponent (or
+nan or inf, refused as out of range). Python's ``float`` also reads ``1_0e-3``: refused."""
+
+
+def _require_in_range(family: Family, amplitude: float, given: str) -> None:
+    bound = BOUNDS[family]
+    if not (math.isfinite(amplitude) and 0.0 < amplitude <= bound.largest):
+        raise ConfigError(
+            f"--disturb {family.value}:{given}: out of range; "
+            f"{family.value} takes {bound.describe()}"
+        )
 
 
 def parse_disturb(text: str) -> tuple[DisturbanceSpec, ...]:
-    """``FAMILY:AMPLITUDE[,FAMILY:AMPLITUDE...]``; each family at most once."""
+    """``FAMILY:AMPLITUDE[,FAMILY:AMPLITUDE...]``, each family at most once, in the canonical
+    order (:class:`Family`'s), whatever the order given: the same disturbance written in
+    another order or spelling is the same recording, pool and recipe."""
     specs: list[DisturbanceSpec] = []
     for part in text.split(","):
         name, sep, value = part.strip().partition(":")
@@ -91,18 +105,20 @@ def parse_disturb(text: str) -> tuple[DisturbanceSpec, ...]:
             raise ConfigError(
                 f"--disturb {text!r}: unknown family {name!r}; known: {allowed()}"
             ) from None
-        try:
-            amplitude = float(value)
-        except ValueError:
+        if not AMPLITUDE.fullmatch(value.strip()):
             raise ConfigError(
                 f"--disturb {text!r}: amplitude {value!r} is not a number; {allowed()}"
-            ) from None
+            )
+        amplitude = float(value)
         if any(s.family is family for s in specs):
             raise ConfigError(f"--disturb {text!r}: {family.value} given twice")
+        _require_in_range(family, amplitude, value.strip())
         specs.append(DisturbanceSpec(family, amplitude))
-    return tuple(specs)
+    order = list(Family)
+    return tuple(sorted(specs, key=lambda s: order.index(s.family)))
 
 
 def spec_text(specs: tuple[DisturbanceSpec, ...]) -> str:
-    """The canonical SPEC of several families ("" for none)."""
-    return ",".join(s.text for s in specs)
+    """The canonical SPEC of several families ("" for none), in :class:`Family`'s order."""
+    order = list(Family)
+    return ",".join(s.text for s in sorted(specs, key=lambda s: order.index(s.family)))
