@@ -209,14 +209,14 @@ def report(args, stages: Stages, seconds: float, base: Path) -> None:
             base / "backbone",
             64 * 50,
             backbone_flop(base / "backbone", base / "lerobot", args.task) * args.backbone_steps,
-            [w for n, w, _ in stages.rows if n == "train-backbone"][0],
+            wall_of("train-backbone"),
         ),
         (
             "train-adapter",
             adapter,
             128 * 11,
             adapter_flop(adapter, base / "residuals_desired") * args.adapter_steps,
-            run_wall(adapter),
+            run_wall(adapter, args.adapter_steps, wall_of("train-adapter and refiner")),
         ),
     ]
     print(
