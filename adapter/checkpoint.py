@@ -171,3 +171,28 @@ def resume_from_checkpoint(
     load_weights(model, folder)
     load_optimizer(folder, optimizer)
     return start, metrics, RandomState.load(folder)
+
+
+def keep_interrupted(
+    run: Path,
+    step: int,
+    steps: int,
+    checkpoint_every: int,
+    save: Callable[[dict], None],
+    state: dict,
+    guard,
+) -> None:
+    """After a training loop: when a signal stopped it short of ``steps``, keep a checkpoint
+    of the steps done (``save(state)`` with ``interrupted``, unless the loop just kept one),
+    mark the run unfinished and raise ``Interrupted`` through ``guard``; else nothing."""
+    from core.run.run_status import write_status
+
+    if guard.signum is None or step >= steps:
+        return
+    if latest_checkpoint(run) is None or step % checkpoint_every:
+        save({**state, "interrupted": True})
+    write_status(run, step, steps)
+    guard.raise_if_interrupted(
+        f"{run}: checkpoint of step {step} of {steps} kept, marked unfinished; "
+        "continue with --resume"
+    )

@@ -20,6 +20,7 @@ import torch
 from adapter.batching import Batch, ChunkBatcher
 from adapter.checkpoint import (
     adapter_config_of,
+    keep_interrupted,
     load_weights,
     resume_from_checkpoint,
     save_checkpoint,
@@ -234,15 +235,15 @@ def train_adapter(
             return f"loss={loss:.4f}"
 
         step, _ = TrainLoop(settings, model, optimizer, guard).run(start, loss_of, after)
-        if guard.signum is not None and step < cfg.steps:
-            if latest_checkpoint(run) is None or step % cfg.checkpoint_every:
-                state = {**metrics, "interrupted": True}
-                save_checkpoint(run, step, model, optimizer, state, _random(batcher))
-            write_status(run, step, cfg.steps)
-            guard.raise_if_interrupted(
-                f"{run}: checkpoint of step {step} of {cfg.steps} kept, marked unfinished; "
-                "continue with --resume"
-            )
+        keep_interrupted(
+            run,
+            step,
+            cfg.steps,
+            cfg.checkpoint_every,
+            lambda state: save_checkpoint(run, step, model, optimizer, state, _random(batcher)),
+            metrics,
+            guard,
+        )
     return metrics
 
 

@@ -178,8 +178,18 @@ def main(argv: list[str] | None = None) -> None:
         )
         backbone = stages.run("train-backbone", train_the_backbone, study)
         stages.run("residuals", build_the_residuals, study, backbone)
-        stages.run("train-adapter and refiner", train_the_methods, study)
-        stages.run("eval", evaluate_the_methods, study, backbone, [])
+        import study.benchmark as stages_of
+
+        schedule = getattr(stages_of, "train_and_evaluate", None)  # absent before it existed
+        if schedule is not None:  # the trainings and the trials as one schedule
+            stages.run(
+                "train-adapter and refiner, and the trials",
+                lambda: schedule(study) or train_the_methods(study),
+            )
+            stages.run("eval (read back)", evaluate_the_methods, study, backbone, [])
+        else:
+            stages.run("train-adapter and refiner", train_the_methods, study)
+            stages.run("eval", evaluate_the_methods, study, backbone, [])
         seconds = recording_cost([demos]).demo_seconds
         report(args, stages, seconds, base)
 
@@ -216,7 +226,7 @@ def report(args, stages: Stages, seconds: float, base: Path) -> None:
             adapter,
             128 * 11,
             adapter_flop(adapter, base / "residuals_desired") * args.adapter_steps,
-            run_wall(adapter, args.adapter_steps, wall_of("train-adapter and refiner")),
+            run_wall(adapter, args.adapter_steps, stages.rows[4][1]),
         ),
     ]
     print(

@@ -26,18 +26,18 @@ trial depends on its seed alone. A batch-1 chunk is about a millisecond on one t
 
 
 TRAIN_THREADS = 1
-"""torch threads of a training (backbone, adapter, refiner), whatever the cores. These models
-are small (0.3-1M parameters, 128-wide layers): a step's matrices are too small for a second
-thread to pay its barriers back. On this 2-core machine one thread ran the adapter at 15
-steps/s and the embedded ACT at 9 beside another busy process, where two threads alone had run
-them at 9-10 and 7-10 (``docs/performance.md``). The other core is free for a second training
-or the trials (``study.benchmark`` trains the adapter and the refiner side by side)."""
+"""torch threads of a training that shares the cores with another training or trials (the
+study's side-by-side schedule, ``study.methods.side_by_side``). These models are small
+(0.3-1M parameters, 128-wide layers): alone on this 2-core machine a second thread gave the
+adapter 1.23x and the embedded ACT 1.06x (bfloat16, ``benchmarks/train_step.py``), so two
+trainings on one thread each do more than one on two, and with the other core busy two
+threads fell far below one (``docs/performance.md``)."""
 
 
 def use_training_threads() -> int:
-    """Set :data:`TRAIN_THREADS` for a training; returns it."""
-    torch.set_num_threads(TRAIN_THREADS)
-    return TRAIN_THREADS
+    """Set torch's threads for a training: the cores this process may use (one, as
+    :data:`TRAIN_THREADS`, in a side-by-side schedule, which sets ``OMP_NUM_THREADS``)."""
+    return use_torch_threads(1)
 
 
 def cores_available() -> int:

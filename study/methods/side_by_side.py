@@ -13,6 +13,7 @@ under way has stopped (a SIGINT reaches the whole process group: each saves what
 from __future__ import annotations
 
 import multiprocessing
+import os
 from collections.abc import Callable, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from dataclasses import dataclass, replace
@@ -41,6 +42,7 @@ def _call(run: Callable[..., None], args: tuple) -> tuple[str, int] | None:
     """None, or how the work stopped: (message, signum) for a signal, (message, 0) for a
     refusal. The errors travel as text: an exception whose constructor takes other arguments
     than it keeps would not unpickle in the parent."""
+    os.environ["OMP_NUM_THREADS"] = str(TRAIN_THREADS)  # a core each: the trainers read it
     try:
         run(*args)
     except Interrupted as exc:

@@ -13,7 +13,12 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from adapter.checkpoint import load_weights, resume_from_checkpoint, save_checkpoint
+from adapter.checkpoint import (
+    keep_interrupted,
+    load_weights,
+    resume_from_checkpoint,
+    save_checkpoint,
+)
 from adapter.train import split_episodes
 from core.errors import (
     ConfigError,
@@ -159,15 +164,17 @@ def train_refiner(
         step, loss_value = TrainLoop(settings, model, optimizer, guard).run(start, loss_of, after)
         if step == start:
             loss_value = float(metrics.get("train_loss", "nan"))
-        if guard.signum is not None and step < cfg.steps:
-            if latest_checkpoint(run) is None or step % cfg.checkpoint_every:
-                state = {"train_loss": loss_value, "interrupted": True}
-                save_checkpoint(run, step, model, optimizer, state, RandomState.capture(gen))
-            write_status(run, step, cfg.steps)
-            guard.raise_if_interrupted(
-                f"{run}: checkpoint of step {step} of {cfg.steps} kept, marked unfinished; "
-                "continue with --resume"
-            )
+        keep_interrupted(
+            run,
+            step,
+            cfg.steps,
+            cfg.checkpoint_every,
+            lambda state: save_checkpoint(
+                run, step, model, optimizer, state, RandomState.capture(gen)
+            ),
+            {"train_loss": loss_value},
+            guard,
+        )
     return {"step": step, "train_loss": loss_value}
 
 

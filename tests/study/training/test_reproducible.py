@@ -58,9 +58,11 @@ def _jobs(res: Path, out: Path) -> list:
     return [(DESIRED_ADAPTER.train, job("adapter")), (REFINER.study_run.train, job("refiner"))]
 
 
-def test_side_by_side_trains_what_one_after_the_other_does(tmp_path) -> None:
+def test_side_by_side_trains_what_one_after_the_other_does(tmp_path, monkeypatch) -> None:
     res = synthetic_residuals(tmp_path / "res")
-    train_side_by_side(_jobs(res, tmp_path / "one"), width=1)
+    with monkeypatch.context() as env:  # one thread, as each of the side-by-side processes
+        env.setenv("OMP_NUM_THREADS", "1")
+        train_side_by_side(_jobs(res, tmp_path / "one"), width=1)
     train_side_by_side(_jobs(res, tmp_path / "two"), width=2)
     for run in ("adapter", "refiner"):
         a, b = (latest_checkpoint(tmp_path / w / run) / "model.safetensors" for w in ("one", "two"))
