@@ -27,8 +27,10 @@ from dataset.video_codecs import Codec
 PARTS = f"{BUILDING}-parts"
 """``.ROOT.export-parts-PID``: the parts of a parallel export (a building folder)."""
 
-MIN_PER_PART = 2
-"""Episodes a part holds at least: fewer do not pay for a process's start (imports, s)."""
+MIN_PER_PART = 8
+"""Episodes a part holds at least: a part's process pays its imports (about 10 s here). Six pump
+episodes took 45.8 s in two parts against 42.2 s in one; fifty plug episodes 227 s in two
+against 332 s (pump, in one)."""
 
 
 @dataclass
@@ -40,10 +42,10 @@ class PartResult:
     skipped: list[str] = field(default_factory=list)
 
 
-def split(paths: list[Path], workers: int) -> list[list[Path]]:
+def split(paths: list[Path], workers: int, least: int | None = None) -> list[list[Path]]:
     """``paths`` in order, in at most ``workers`` contiguous parts of near-equal length, each
-    of at least :data:`MIN_PER_PART` (one part when there are too few)."""
-    count = max(1, min(workers, len(paths) // MIN_PER_PART))
+    of at least ``least`` (default :data:`MIN_PER_PART`; one part when there are too few)."""
+    count = max(1, min(workers, len(paths) // (MIN_PER_PART if least is None else least)))
     size, extra = divmod(len(paths), count)
     parts, start = [], 0
     for k in range(count):

@@ -20,11 +20,13 @@ from tests.recorder.helpers import record_short
 def test_split_keeps_the_order_and_never_makes_a_part_too_small() -> None:
     paths = [Path(f"{i}.mcap") for i in range(7)]
     for workers in (1, 2, 3, 8):
-        parts = split(paths, workers)
+        parts = split(paths, workers, least=2)
         assert [p for part in parts for p in part] == paths
-        assert len(parts) <= workers and all(len(p) >= MIN_PER_PART for p in parts)
+        assert len(parts) <= workers and all(len(p) >= 2 for p in parts)
         assert max(map(len, parts)) - min(map(len, parts)) <= 1
-    assert split(paths[:3], 2) == [paths[:3]]
+    assert split(paths[:3], 2, least=2) == [paths[:3]]
+    assert split(paths, 2) == [paths]  # fewer than MIN_PER_PART a part: one
+    assert len(split(paths * 4, 2)) == 2 and MIN_PER_PART * 2 <= len(paths * 4)
 
 
 @pytest.fixture(scope="module")
@@ -44,7 +46,8 @@ def _rows(root: Path):
     return pq.read_table(files).to_pandas() if len(files) == 1 else None
 
 
-def test_parts_hold_what_a_serial_export_holds(four, tmp_path) -> None:
+def test_parts_hold_what_a_serial_export_holds(four, tmp_path, monkeypatch) -> None:
+    monkeypatch.setattr("dataset.export_parts.MIN_PER_PART", 2)  # two parts of two
     quiet = dict(include_incomplete=True, log=lambda line: None, progress=False)
     one, two = tmp_path / "one", tmp_path / "two"
     serial = export([four], one, workers=1, **quiet)
