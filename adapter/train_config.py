@@ -15,8 +15,8 @@ class TrainConfig:
     """Settings of one adapter training (``vtb train-adapter``)."""
 
     steps: int = 10000
-    """Sized for about 10 minutes on a 2-core CPU at the default batch (128 samples): about
-    18 steps/s."""
+    """About 8-11 minutes on this 2-core CPU at the default batch (128 samples): 15-20
+    steps/s on one thread in bfloat16, another training or trials beside it."""
     chunks_per_batch: int = 16
     steps_per_chunk: int = 8
     """Batch size = chunks_per_batch * steps_per_chunk samples."""

@@ -14,7 +14,8 @@ class BackboneTrainConfig:
     """Settings of one training of the embedded backbone (``vtb train-backbone``)."""
 
     steps: int = 6000
-    """About 9 minutes on this CPU at the default size (measured: 6,000 steps in 8 min 49 s)."""
+    """About 8 minutes on this CPU at the default size (measured: 6,000 steps in 459 s, one
+    thread, bfloat16)."""
     batch_size: int = 64
     lr: float = 1e-4
     chunk_size: int = 50
