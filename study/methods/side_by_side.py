@@ -62,8 +62,10 @@ def slots(count: int, cores: int | None = None) -> int:
 def _check(works: Sequence[Work]) -> None:
     names = [w.name for w in works]
     for i, work in enumerate(works):
+        if work.name in names[:i]:
+            raise ConfigError(f"work {work.name!r}: given twice")
         unknown = [n for n in work.needs if n not in names[:i]]
-        if unknown or work.name in names[:i]:
+        if unknown:
             raise ConfigError(f"work {work.name!r}: needs {unknown} not given before it")
 
 
