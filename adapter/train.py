@@ -31,7 +31,7 @@ from adapter.train_config import TrainConfig
 from core.errors import ConfigError, InputFileError, OutputExistsError
 from core.run.atomic_file import write_json_atomic
 from core.run.interrupt_guard import InterruptGuard
-from core.run.precision import LEGACY_PRECISION
+from core.run.precision import stored_training
 from core.run.random_state import RandomState
 from core.run.resume import check_same_residuals
 from core.run.run_folder import CONFIG, latest_checkpoint, load_run_config
@@ -154,7 +154,7 @@ def train_adapter(
         check_same_residuals(run, saved, manifest, residuals, dims, adapter.to_dict())
         check_resumed_training(run / CONFIG, saved.get("train"), asdict(cfg), given)
         try:
-            stored = {"precision": LEGACY_PRECISION.value, **saved["train"]}
+            stored = stored_training(saved["train"])
             cfg = TrainConfig(**{**stored, "steps": cfg.steps, "device": cfg.device})
         except (KeyError, TypeError) as exc:
             raise InputFileError(run / CONFIG, f"no training configuration ({exc})") from None
@@ -218,7 +218,7 @@ def train_adapter(
         def loss_of() -> torch.Tensor:
             return weighted_loss(model, batcher.sample().to(cfg.device), cfg.contact_weight)
 
-        def after(step: int, loss: float) -> str:
+        def after(step: int, loss: float) -> None:
             nonlocal metrics
             metrics = {"step": step, "train_loss": loss}
             done = step >= cfg.steps
@@ -232,7 +232,6 @@ def train_adapter(
                 write_status(run, step, cfg.steps)
                 if not progress:  # the bar's stand-in in a log
                     log(f"{run}: step {step} of {cfg.steps}, {_losses(metrics)}")
-            return f"loss={loss:.4f}"
 
         step, _ = TrainLoop(settings, model, optimizer, guard).run(start, loss_of, after)
         keep_interrupted(

@@ -216,14 +216,12 @@ def report(args, stages: Stages, seconds: float, base: Path) -> None:
     rates = [
         (
             "train-backbone",
-            base / "backbone",
             64 * 50,
             backbone_flop(base / "backbone", base / "lerobot", args.task) * args.backbone_steps,
             wall_of("train-backbone"),
         ),
         (
             "train-adapter",
-            adapter,
             128 * 11,
             adapter_flop(adapter, base / "residuals_desired") * args.adapter_steps,
             run_wall(adapter, args.adapter_steps, stages.rows[4][1]),
@@ -233,7 +231,7 @@ def report(args, stages: Stages, seconds: float, base: Path) -> None:
         "\n| training | GFLOP/s achieved | matmul GFLOP/s (same size class, "
         f"{threads} thread) | achieved / matmul |\n| --- | --- | --- | --- |"
     )
-    for name, _, rows, flop, wall in rates:
+    for name, rows, flop, wall in rates:
         achieved, limit = flop / wall, matmul_rate(rows)
         print(f"| {name} | {achieved / 1e9:.1f} | {limit / 1e9:.1f} | {achieved / limit:.2f} |")
 

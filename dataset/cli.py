@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 
 from core.errors import require_output, require_positive
@@ -32,7 +31,7 @@ def _cmd_export(args: argparse.Namespace) -> int:
         log=lambda line: print(line, file=sys.stderr),
         progress=not args.quiet,
         quiet=args.quiet,
-        workers=args.workers or len(os.sched_getaffinity(0)),
+        workers=args.workers,
     )
     if args.quiet:
         return 0

@@ -110,14 +110,15 @@ def export(
     log: Callable[[str], None] = print,
     progress: bool = True,
     quiet: bool = False,
-    workers: int = 1,
+    workers: int | None = 1,
 ) -> ExportReport:
     """Convert recordings into ``root`` (created or appended to); see the module doc. Appending
     keeps the dataset's state layout: ``state_with_force`` must match it. Every check runs
     before lerobot is imported. Without ``progress`` no bar is drawn, lerobot's own included;
     ``quiet`` logs only unreadable files and leftovers removed, and silences the libraries
     (:mod:`dataset.library_noise`). ``workers`` > 1 writes a new dataset in that many parts
-    side by side (:mod:`dataset.export_parts`); an append is written in one."""
+    side by side (:mod:`dataset.export_parts`; None: one per core this process may use); an
+    append is written in one."""
     if codec not in CODECS:
         raise ConfigError(f"unknown codec {codec!r}; known: {', '.join(CODECS)}")
     root = Path(root)
@@ -185,7 +186,7 @@ def _write(
     progress: bool,
     disturbed: bool = False,
     shared: bool = False,
-    workers: int = 1,
+    workers: int | None = 1,
     quiet: bool = False,
 ) -> None:
     """Build the dataset in a work folder beside ``root`` and move it into place: a new one
@@ -193,6 +194,9 @@ def _write(
     from lerobot.configs.video import RGBEncoderConfig
     from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
+    from dataset.torch_threads import cores_available
+
+    workers = cores_available() if workers is None else workers
     tmp = work_folder(root, BUILDING)
     entries = list(existing)
 
@@ -225,7 +229,6 @@ def _write(
                 ds = create_dataset(tmp, repo_id, codec, layout)
             add_episodes(ds, chosen, layout, skip, len(existing), added)
             ds.finalize()
-        bar.close()
         write_sources(tmp, entries, root)
         if root.exists():
             old = work_folder(root, REPLACED)

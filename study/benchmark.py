@@ -136,14 +136,14 @@ def build_the_residuals(study: TaskStudy, backbone: Backbone) -> None:
 
 def train_the_methods(study: TaskStudy) -> None:
     """Each chosen method's run, trained as its entry says, side by side where the cores
-    allow (``study.methods.side_by_side``: the runs read the residuals and the backbone
-    only, never each other)."""
-    from study.methods.side_by_side import train_side_by_side
+    and ``--workers`` allow (``study.methods.side_by_side``: the runs read the residuals
+    and the backbone only, never each other)."""
+    from study.methods.side_by_side import slots, train_side_by_side
 
     jobs = [
         (run.train, study.job(study.base / run.folder, run.residuals)) for run in _study_runs(study)
     ]
-    train_side_by_side(jobs)
+    train_side_by_side(jobs, min(slots(len(jobs)), study.cfg.workers))
 
 
 def correction_loop(study: TaskStudy, backbone: Backbone) -> list[tuple[str, Path]]:
@@ -233,13 +233,15 @@ def train_and_evaluate(study: TaskStudy) -> bool:
     """The methods' trainings and their trials as one schedule, side by side on the cores: a
     method's trials start on the core its training frees (the backbone's at once), while
     the other training goes on (``study.methods.side_by_side``). False when it does not
-    apply (an executor places the work, the correction loop is asked, or one core)."""
+    apply (an executor places the work, the correction loop is asked, or one core or
+    ``--workers 1``: then no more than ``--workers`` processes run at once)."""
     from study.methods.side_by_side import Work, print_line, run_side_by_side, slots
 
     runs = _study_runs(study)
     if study.executor is not None or MethodName.CORRECTIONS in study.cfg.methods:
         return False
-    if slots(len(runs) + len(study.chosen)) < 2:
+    width = min(slots(len(runs) + len(study.chosen)), study.cfg.workers)
+    if width < 2:
         return False
     works = [
         Work(
@@ -253,7 +255,7 @@ def train_and_evaluate(study: TaskStudy) -> bool:
         needs = (method.study_run.folder,) if method.study_run is not None else ()
         args = (study.base, study.task, study.cfg, method.name)
         works.append(Work(f"eval {method.name}", evaluate_one, args, needs))
-    run_side_by_side(works)
+    run_side_by_side(works, width)
     return True
 
 

@@ -25,3 +25,9 @@ class Precision(StrEnum):
 
 LEGACY_PRECISION = Precision.FLOAT32
 """The precision of a run whose stored settings name none (trained before the setting)."""
+
+
+def stored_training(train: dict) -> dict:
+    """A run's stored training settings, with :data:`LEGACY_PRECISION` where they name no
+    precision: such a run resumes as it was trained."""
+    return {"precision": LEGACY_PRECISION.value, **train}

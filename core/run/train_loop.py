@@ -7,8 +7,8 @@ Each trainer says how to draw a batch and compute its loss, and what to do after
   dozen small ops per tensor);
 - the precision: the loss is computed under ``torch.autocast`` in bfloat16 where asked (the
   default); the weights, the gradients and the optimiser stay float32, and so does every
-  checkpoint. On a CPU with native bfloat16 (AVX512-BF16) a step took 0.6 of its float32 time
-  for the embedded ACT and 0.75 for the adapter (``docs/performance.md``);
+  checkpoint. On this CPU (native bfloat16, AVX512-BF16) a one-thread step took 0.68 of its
+  float32 time for the embedded ACT and 0.69 for the adapter (``benchmarks/train_step.py``);
 - the step itself: zero the gradients, backward, clip the gradient norm, step;
 - the stop between steps on SIGINT or SIGTERM (``core.run.interrupt_guard``) and the bar.
 
@@ -64,7 +64,7 @@ class TrainLoop:
 
     ``loss_of`` draws its own batch and returns the scalar loss (computed here under the
     loop's precision); ``after(step, loss)`` runs after each step with the step count done
-    and the loss as a float, and may return a text for the bar's postfix.
+    and the loss as a float.
     """
 
     def __init__(
@@ -94,7 +94,7 @@ class TrainLoop:
         self,
         start: int,
         loss_of: Callable[[], torch.Tensor],
-        after: Callable[[int, float], str | None] = lambda step, loss: None,
+        after: Callable[[int, float], None] = lambda step, loss: None,
     ) -> tuple[int, float]:
         """Steps from ``start`` on; returns (steps done, the last loss; NaN if none ran)."""
         s = self.settings
@@ -106,8 +106,8 @@ class TrainLoop:
                 loss_value = self.step(loss_of)
                 step += 1
                 bar.update(1)
-                postfix = after(step, loss_value)
-                bar.set_postfix_str(postfix or f"loss={loss_value:.4f}", refresh=False)
+                after(step, loss_value)
+                bar.set_postfix_str(f"loss={loss_value:.4f}", refresh=False)
         finally:
             bar.close()
         return step, loss_value

@@ -1,13 +1,14 @@
 """A study's trainings and trials run side by side, one process and one core each.
 
-A training of these small models gains nothing from a second thread
+A second thread gives a training of these small models little
 (``dataset.torch_threads.TRAIN_THREADS``) and a trial runs on one
 (``dataset.torch_threads.ROLLOUT_THREADS``), so on a machine with two cores the adapter and
-the refiner train at once, and a method's trials start on the core a finished training
-frees, while the other training goes on. Each piece of work runs in a fresh (spawned)
-process, as soon as the work it needs is done and a core is free, in the order given; its
-log lines go to this process's standard output. A failure is raised here once every piece
-under way has stopped (a SIGINT reaches the whole process group: each saves what it has).
+the refiner train at once, one thread each, and a method's trials start on the core a
+finished training frees, while the other training goes on. Each piece of work runs in a
+fresh (spawned) process, as soon as the work it needs is done and a core is free, in the
+order given; its log lines go to this process's standard output. A failure is raised here
+once every piece under way has stopped (a SIGINT reaches the whole process group: each
+saves what it has).
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ from __future__ import annotations
 import multiprocessing
 import os
 from collections.abc import Callable, Sequence
-from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass, replace
 
 from core.errors import ConfigError, Interrupted, VtbError
@@ -92,7 +93,7 @@ def run_side_by_side(works: Sequence[Work], width: int | None = None) -> None:
             finished, _ = wait(list(running), return_when=FIRST_COMPLETED)
             for future in finished:
                 work = running.pop(future)
-                stopped = _result(future)
+                stopped = future.result()  # a crash (not a VtbError) is raised here as it was
                 if stopped is None:
                     done.add(work.name)
                 else:
@@ -102,10 +103,6 @@ def run_side_by_side(works: Sequence[Work], width: int | None = None) -> None:
             raise Interrupted(signum, message)
     if stops:
         raise VtbError(stops[0][0])
-
-
-def _result(future: Future) -> tuple[str, int] | None:
-    return future.result()  # a crash (not a VtbError) is raised here as it was
 
 
 def train_side_by_side(

@@ -29,7 +29,7 @@ from core.errors import ConfigError, InputFileError, OutputExistsError
 from core.partial import partial_path
 from core.run.atomic_file import write_failure
 from core.run.interrupt_guard import InterruptGuard
-from core.run.precision import LEGACY_PRECISION
+from core.run.precision import stored_training
 from core.run.random_state import RandomState
 from core.run.settings_check import check_resumed_training
 from core.run.train_loop import LoopSettings, TrainLoop, make_optimizer
@@ -288,8 +288,7 @@ def _resumed_config(
     if cfg.steps < int(summary["steps"]):
         raise ConfigError(f"--steps {cfg.steps}: {out} already has {summary['steps']} steps")
     try:
-        stored = {"precision": LEGACY_PRECISION.value, **summary["train"]}
-        return BackboneTrainConfig(**{**stored, "steps": cfg.steps})
+        return BackboneTrainConfig(**{**stored_training(summary["train"]), "steps": cfg.steps})
     except (KeyError, TypeError) as exc:
         raise InputFileError(out / SUMMARY, f"no training configuration ({exc})") from None
 

@@ -29,7 +29,7 @@ from core.errors import (
 )
 from core.run.atomic_file import write_json_atomic
 from core.run.interrupt_guard import InterruptGuard
-from core.run.precision import LEGACY_PRECISION, Precision
+from core.run.precision import Precision, stored_training
 from core.run.random_state import RandomState
 from core.run.resume import check_same_residuals
 from core.run.run_folder import CONFIG, latest_checkpoint, load_run_config
@@ -107,8 +107,7 @@ def train_refiner(
         model_cfg = refiner_config_of(run, saved)
         check_same_residuals(run, saved, manifest, residuals, dims, model_cfg.to_dict())
         check_resumed_training(run / CONFIG, saved.get("train"), asdict(cfg), given)
-        stored = {"precision": LEGACY_PRECISION.value, **saved["train"]}
-        cfg = RefinerTrainConfig(**{**stored, "steps": cfg.steps})
+        cfg = RefinerTrainConfig(**{**stored_training(saved["train"]), "steps": cfg.steps})
     else:
         model_cfg = RefinerConfig(**{**(model_cfg or RefinerConfig()).to_dict(), **dims})
     use_training_threads()
