@@ -41,3 +41,8 @@ class Backbone(ABC):
     @abstractmethod
     def predict_chunk(self, observation: Observation) -> np.ndarray:
         """The next H actions, (H, action_dim), in the dataset's action space."""
+
+    def predict_chunks(self, observations: list[Observation]) -> np.ndarray:
+        """The chunks of many observations, (N, H, action_dim); one at a time unless a
+        backbone batches them."""
+        return np.stack([np.asarray(self.predict_chunk(o), dtype=float) for o in observations])

@@ -36,7 +36,7 @@ from study.methods.backbone import train_backbone_run
 from study.methods.entry import BACKBONE_FOLDER, Method, StudyRun, TrainJob
 from study.methods.names import MethodName, correction_method
 from study.methods.registry import METHODS
-from study.seeds import DEMO_SEED, EVAL_SEED
+from study.seeds import EVAL_SEED
 from study.study_config import StudyConfig
 from teleop.config import TeleopConfig
 
@@ -65,7 +65,15 @@ class TaskStudy:
         c = self.cfg
         steps = (c.backbone_steps, c.adapter_steps, c.refiner_steps)
         return TrainJob(
-            self.task, self.lerobot, run, residuals, target, *steps, self.executor, self.log
+            self.task,
+            self.lerobot,
+            run,
+            residuals,
+            target,
+            *steps,
+            self.executor,
+            self.log,
+            policy=c.policy,
         )
 
 
@@ -73,7 +81,7 @@ def record_and_export(study: TaskStudy) -> None:
     """The demos (an interrupted recording is recorded again) and their LeRobot export."""
     task, cfg, log = study.task, study.cfg, study.log
     demos = study.base / "demos"
-    missing = len(targets(demos, task, DEMO_SEED, cfg.demos, skip_finished=True))
+    missing = len(targets(demos, task, cfg.demo_seed, cfg.demos, skip_finished=True))
     if missing:
         for partial in sorted(demos.glob(f"*{PARTIAL_SUFFIX}")):
             log(f"[{task}] {partial}: an interrupted recording, discarded and recorded again")
@@ -83,7 +91,7 @@ def record_and_export(study: TaskStudy) -> None:
             task,
             cfg.demos,
             demos,
-            DEMO_SEED,
+            cfg.demo_seed,
             cfg.workers,
             TeleopConfig(),
             lambda s: None,

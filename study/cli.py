@@ -28,6 +28,7 @@ from study.evaluation.settings import TRIAL_LIMIT, EvalSettings, MethodRun
 from study.methods.names import MethodName
 from study.methods.registry import STUDY_METHODS
 from study.recipes import cli as recipes_cli
+from study.recipes.cli import add_pool_arguments
 from study.study_config import StudyConfig
 from study.training import cli as train_cli
 from teleop.tasks.registry import TASKS
@@ -172,6 +173,8 @@ def _cmd_benchmark(args: argparse.Namespace) -> int:
         methods=tuple(args.methods),
         correction_rounds=args.correction_rounds,
         correction_episodes=args.correction_episodes,
+        policy=args.policy,
+        demo_seed=args.demo_seed,
     )
     from dataset.torch_threads import use_torch_threads
     from study.benchmark import run_study
@@ -255,6 +258,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--out", required=True, help="study folder (resumed if it exists)")
     p.add_argument("--tasks", nargs="+", default=list(defaults.tasks))
     p.add_argument("--demos", type=int, default=defaults.demos)
+    add_pool_arguments(p, defaults)
     p.add_argument("--trials", type=int, default=defaults.trials)
     p.add_argument("--backbone-steps", type=int, default=defaults.backbone_steps)
     p.add_argument("--adapter-steps", type=int, default=defaults.adapter_steps)

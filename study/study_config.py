@@ -10,7 +10,8 @@ from study.corrections.dagger_config import DaggerConfig
 from study.evaluation.settings import TRIAL_LIMIT
 from study.methods.names import MethodName
 from study.methods.registry import DEFAULT_METHODS, STUDY_METHODS
-from study.seeds import require_clear_of_evaluation
+from study.seeds import DEMO_SEED, require_clear_of_evaluation
+from study.training.backbones.registry import BACKBONE_POLICIES, DEFAULT_POLICY
 
 
 @dataclass(frozen=True)
@@ -35,6 +36,10 @@ class StudyConfig:
     """Rounds of the correction loop (``vt-bridge+corrections``)."""
     correction_episodes: int = 20
     """Corrected rollouts per round."""
+    policy: str = DEFAULT_POLICY
+    """The backbone's lerobot policy type (``vtb train-backbone --policy``)."""
+    demo_seed: int = DEMO_SEED
+    """The first demonstration's seed: another pool of demonstrations starts elsewhere."""
 
     def __post_init__(self) -> None:
         unknown = [m for m in self.methods if m not in STUDY_METHODS]
@@ -54,6 +59,12 @@ class StudyConfig:
             ("--correction-episodes", self.correction_episodes),
         ):
             require_positive(flag, value)
+        BACKBONE_POLICIES.require(self.policy)
+        if self.demo_seed < 0:
+            raise ConfigError(f"--demo-seed must be non-negative, got {self.demo_seed}")
+        require_clear_of_evaluation(
+            f"--demo-seed {self.demo_seed} with --demos {self.demos}", self.demo_seed, self.demos
+        )
         if MethodName.CORRECTIONS in self.methods:
             require_clear_of_evaluation(
                 f"--correction-rounds {self.correction_rounds} x --correction-episodes "

@@ -3,12 +3,17 @@
 Loads the config, weights and the pre/post-processor pipelines saved beside them
 (``save_pretrained`` of the policy and of both pipelines), and calls
 ``predict_action_chunk``: the chunk comes back unnormalised, in the dataset's action space.
-The layout of ``observation.state`` comes from ``vtb_backbone.json`` (written by ``vtb
-train-backbone``) when present, else from its size (``dataset.force_state``).
+A policy that reads a window of observations (lerobot's ``observation_delta_indices``, as
+the diffusion policy's ``n_obs_steps``) is given the current one repeated, as lerobot's own
+``select_action`` fills its queue at the first step. The layout of ``observation.state``
+comes from ``vtb_backbone.json`` (written by ``vtb train-backbone``) when present, else from
+its size (``dataset.force_state``).
 """
 
 from __future__ import annotations
 
+import hashlib
+import inspect
 import json
 from pathlib import Path
 
@@ -44,6 +49,11 @@ class LeRobotBackbone(Backbone):
         self.device = device
         self.horizon = int(getattr(config, "chunk_size", getattr(config, "n_action_steps", 1)))
         self._inputs = frozenset(config.input_features)
+        # A sampling policy (diffusion, flow matching) takes its noise as an argument.
+        self._samples = "noise" in inspect.signature(self.policy.predict_action_chunk).parameters
+        offsets = getattr(config, "observation_delta_indices", None)
+        self._history = None if offsets is None else len(offsets)
+        self._check_type(config.type)
         self._state_names = PLAIN_STATE_NAMES
         if STATE in config.input_features:
             summary = self.path / SUMMARY
@@ -55,6 +65,17 @@ class LeRobotBackbone(Backbone):
                 self._state_names = state_layout(names, size)
             except ConfigError as exc:
                 raise InputFileError(self.path, str(exc)) from None
+
+    def _check_type(self, stored: str) -> None:
+        """The checkpoint's lerobot type against the one ``vtb train-backbone`` wrote."""
+        summary = self.path / SUMMARY
+        if not summary.is_file():
+            return
+        trained = json.loads(summary.read_text()).get("policy", "act")
+        if trained != stored:
+            raise InputFileError(
+                self.path, f"config.json is a {stored} policy but {SUMMARY} says {trained}"
+            )
 
     @property
     def id(self) -> str:
@@ -68,13 +89,47 @@ class LeRobotBackbone(Backbone):
     def state_names(self) -> tuple[str, ...]:
         return self._state_names
 
-    @torch.inference_mode()
     def predict_chunk(self, observation: Observation) -> np.ndarray:
+        return self._predict([observation])[0]
+
+    def predict_chunks(self, observations: list[Observation]) -> np.ndarray:
+        """A sampling policy's chunks in batches of :data:`BATCH` (the residual builder's
+        cost); a deterministic one's one at a time, each as ``predict_chunk`` gives it."""
+        size = BATCH if self._samples else 1
+        parts = [
+            self._predict(observations[i : i + size]) for i in range(0, len(observations), size)
+        ]
+        return np.concatenate(parts) if parts else np.zeros((0, self.horizon, 0))
+
+    @torch.inference_mode()
+    def _predict(self, observations: list[Observation]) -> np.ndarray:
         batch: dict[str, object] = {}
         for key in self._inputs:
-            batch[key] = torch.as_tensor(np.asarray(observation[key]), dtype=torch.float32)[None]
-        batch["task"] = [str(observation.get("task", ""))]
+            value = torch.as_tensor(
+                np.stack([np.asarray(o[key]) for o in observations]), dtype=torch.float32
+            )
+            if self._history is not None:  # a policy of observation windows: the current one
+                value = value.unsqueeze(1).expand(
+                    len(observations), self._history, *value.shape[1:]
+                )
+            batch[key] = value
+        batch["task"] = [str(o.get("task", "")) for o in observations]
         batch = self.pre(batch)
-        chunk = self.policy.predict_action_chunk(batch)  # (1, H, dim), normalised
+        with torch.random.fork_rng(devices=[]):
+            torch.manual_seed(_noise_seed(batch, self._inputs))
+            chunk = self.policy.predict_action_chunk(batch)  # (B, H, dim), normalised
         chunk = self.post(chunk)
-        return chunk[0].detach().cpu().numpy().astype(float)
+        return chunk.detach().cpu().numpy().astype(float)
+
+
+BATCH = 64
+"""Observations per call of a sampling policy in ``predict_chunks``."""
+
+
+def _noise_seed(batch: dict, keys: frozenset[str]) -> int:
+    """A seed from the observations themselves: a sampling policy gives one chunk for one
+    observation (and one batch), whatever ran before it, so a seed still fixes an episode."""
+    digest = hashlib.blake2b(digest_size=8)
+    for key in sorted(keys):
+        digest.update(batch[key].detach().cpu().numpy().tobytes())
+    return int.from_bytes(digest.digest(), "little") & (2**63 - 1)

@@ -97,14 +97,14 @@ def build_episode(
     starts = np.arange(0, n, config.stride)
     chunks = np.zeros((len(starts), h, target.shape[1]))
     targets = np.full_like(chunks, np.nan)
+    predicted = np.asarray(backbone.predict_chunks([observations[t] for t in starts]), float)
+    if predicted.ndim != 3 or predicted.shape[1] < h or predicted.shape[2] != 8:
+        raise ConfigError(
+            f"backbone {backbone.id} gave chunks of shape {predicted.shape[1:]}, "
+            f"expected ({h} or more, 8)"
+        )
     for c, t in enumerate(starts):
-        chunk = np.asarray(backbone.predict_chunk(observations[t]), dtype=float)
-        if chunk.ndim != 2 or chunk.shape[0] < h or chunk.shape[1] != 8:
-            raise ConfigError(
-                f"backbone {backbone.id} gave a chunk of shape {chunk.shape}, "
-                f"expected ({h} or more, 8)"
-            )
-        chunk = chunk[:h]
+        chunk = predicted[c, :h]
         if kinematics is not None:
             chunk = kinematics.joint_to_cartesian(chunk)
         chunks[c] = chunk

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
+from core.errors import ConfigError
 from study.methods.entry import Method, StudyRun, TrainJob, TrialContext
 from study.methods.names import MethodName
 
@@ -24,16 +25,22 @@ def build_backbone_alone(ctx: TrialContext) -> CommandSource:
 def train_backbone_run(job: TrainJob, *, with_force: bool = False) -> None:
     """Train (or continue) a backbone on the task's export unless it has ``backbone_steps``."""
     from study.training.backbone_train_config import BackboneTrainConfig
-    from study.training.train_backbone import train_backbone, trained_steps
+    from study.training.train_backbone import read_summary, train_backbone, trained_steps
 
+    summary = read_summary(job.run) if job.run.exists() else None
+    if summary is not None and summary.get("policy", "act") != job.policy:
+        raise ConfigError(
+            f"{job.run}: a {summary.get('policy', 'act')} backbone, not {job.policy}; "
+            "give another --out for another policy"
+        )
     if trained_steps(job.run) >= job.backbone_steps:
         return
     what = "the force backbone" if with_force else "the backbone"
-    job.log(f"[{job.task}] training {what} ({job.backbone_steps} steps)")
+    job.log(f"[{job.task}] training {what} ({job.policy}, {job.backbone_steps} steps)")
     train_backbone(
         job.lerobot,
         job.run,
-        BackboneTrainConfig(steps=job.backbone_steps, with_force=with_force),
+        BackboneTrainConfig(steps=job.backbone_steps, with_force=with_force, policy=job.policy),
         repo_id=f"local/{job.task}",
         progress=False,
         resume=job.run.exists(),

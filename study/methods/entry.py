@@ -38,6 +38,8 @@ class TrainJob:
     refiner_steps: int
     executor: Executor | None
     log: Callable[[str], None]
+    policy: str = "act"
+    """The backbone's lerobot policy type."""
 
 
 @dataclass(frozen=True)

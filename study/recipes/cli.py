@@ -9,6 +9,7 @@ from core.errors import ConfigError, require_output, require_output_folder
 from study.methods.names import MethodName
 from study.recipes.recipe import RESULTS, DemoRecipe
 from study.study_config import StudyConfig
+from study.training.backbones.registry import BACKBONE_POLICIES
 from teleop.disturbance.spec import allowed
 from teleop.tasks.registry import TASKS
 
@@ -18,7 +19,7 @@ RECIPE_METHODS = (MethodName.BACKBONE, MethodName.VT_BRIDGE, MethodName.REFINER)
 
 def _cmd_recipe(args: argparse.Namespace) -> int:
     task = TASKS.create(args.task).name
-    recipe = DemoRecipe.parse(args.demos, args.disturb)  # refuses a bad SPEC or count
+    recipe = DemoRecipe.parse(args.demos, args.disturb, args.demo_seed)  # a bad SPEC or count
     require_output("--out", args.out, may_exist=True, folder=True)
     study = StudyConfig(
         tasks=(task,),
@@ -26,6 +27,8 @@ def _cmd_recipe(args: argparse.Namespace) -> int:
         trials=args.trials,
         workers=args.workers,
         methods=tuple(args.methods),
+        policy=args.policy,
+        demo_seed=args.demo_seed,
     )
     from dataset.torch_threads import use_torch_threads
     from study.recipes.demo_recipe import run_demo_recipe
@@ -75,6 +78,23 @@ def operator_dagger_command(args: argparse.Namespace) -> int:
     return 0
 
 
+def add_pool_arguments(p: argparse.ArgumentParser, defaults: StudyConfig) -> None:
+    """``--policy`` (the backbone's lerobot type) and ``--demo-seed`` (which pool)."""
+    p.add_argument(
+        "--policy",
+        default=defaults.policy,
+        choices=BACKBONE_POLICIES.names(),
+        help=f"the backbone's lerobot policy type (default {defaults.policy})",
+    )
+    p.add_argument(
+        "--demo-seed",
+        type=int,
+        default=defaults.demo_seed,
+        help=f"first demonstration seed (default {defaults.demo_seed}); a second pool of "
+        "demonstrations starts elsewhere, e.g. 3000",
+    )
+
+
 def register(sub: argparse._SubParsersAction) -> None:
     defaults = StudyConfig()
     p = sub.add_parser(
@@ -95,6 +115,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         help=f"disturbed demonstrations, as vtb record --disturb: {allowed()}",
     )
     p.add_argument("--out", required=True, help="recipes folder (resumed if it exists)")
+    add_pool_arguments(p, defaults)
     p.add_argument("--trials", type=int, default=defaults.trials)
     p.add_argument("--workers", type=int, default=defaults.workers)
     p.add_argument(

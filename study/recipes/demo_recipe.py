@@ -22,8 +22,8 @@ from core.run.atomic_file import write_json_atomic
 from recorder.record import episode_id, episode_seed, record_many
 from study.recipes.cost import RecipeCost, recording_cost
 from study.recipes.recipe import RESULTS, DemoRecipe
-from study.seeds import DEMO_SEED
 from study.study_config import StudyConfig
+from study.training.backbones.registry import DEFAULT_POLICY
 from teleop.config import TeleopConfig
 
 
@@ -40,7 +40,8 @@ def _link(source: Path, target: Path) -> None:
 def demo_files(recipe: DemoRecipe, task: str, pool: Path) -> list[Path]:
     """The recipe's demonstrations in the pool, in seed order (recorded or not yet)."""
     return [
-        pool / f"{episode_id(task, episode_seed(DEMO_SEED, i))}.mcap" for i in range(recipe.demos)
+        pool / f"{episode_id(task, episode_seed(recipe.demo_seed, i))}.mcap"
+        for i in range(recipe.demos)
     ]
 
 
@@ -68,7 +69,7 @@ def run_demo_recipe(
             task,
             recipe.demos,
             pool,
-            DEMO_SEED,
+            recipe.demo_seed,
             study.workers,
             TeleopConfig(),
             lambda s: log(
@@ -79,7 +80,11 @@ def run_demo_recipe(
             skip_finished=True,
             disturb=recipe.disturb,
         )
-    cell = out / recipe.name
+    if study.demo_seed != recipe.demo_seed:
+        raise ConfigError(
+            f"the study's demo seed {study.demo_seed} is not the recipe's {recipe.demo_seed}"
+        )
+    cell = out / cell_name(recipe, study.policy)
     demos = cell / task / "demos"
     demos.mkdir(parents=True, exist_ok=True)
     for source in wanted:
@@ -91,13 +96,21 @@ def run_demo_recipe(
         source = cell / task / f"eval_{method}.json"
         if not source.exists():
             continue
-        written.append(write_entry(source, out / RESULTS / task, recipe.name, cost))
+        written.append(write_entry(source, out / RESULTS / task, recipe.name, cost, study.policy))
     return written
 
 
-def write_entry(source: Path, folder: Path, recipe: str, cost: RecipeCost) -> Path:
-    """The study's entry in ``source`` with its recipe and cost, into ``folder``; trial files
-    are stored relative to the new file's folder."""
+def cell_name(recipe: DemoRecipe, policy: str) -> str:
+    """The recipe's study folder: its name, with the backbone's policy type unless ACT's."""
+    return recipe.name if policy == DEFAULT_POLICY else f"{recipe.name}-{policy}"
+
+
+def write_entry(
+    source: Path, folder: Path, recipe: str, cost: RecipeCost, policy: str = DEFAULT_POLICY
+) -> Path:
+    """The study's entry in ``source`` with its recipe, cost and backbone policy type, into
+    ``folder`` (one file per recipe, policy and method); trial files are stored relative to
+    the new file's folder."""
     try:
         (entry,) = json.loads(source.read_text())
     except (OSError, ValueError) as exc:
@@ -110,6 +123,8 @@ def write_entry(source: Path, folder: Path, recipe: str, cost: RecipeCost) -> Pa
         outcome["file"] = os.path.relpath(trial, folder)
     entry["recipe"] = recipe
     entry["cost"] = cost.to_dict()
-    target = folder / f"{recipe}_{entry['method']}.json"
+    entry["policy"] = policy
+    stem = recipe if policy == DEFAULT_POLICY else f"{recipe}-{policy}"
+    target = folder / f"{stem}_{entry['method']}.json"
     write_json_atomic(target, [entry])
     return target

@@ -5,13 +5,43 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from core.errors import require_positive, require_seed
+from core.errors import ConfigError, require_positive, require_seed
 from core.run.precision import Precision
+from study.training.backbones.registry import BACKBONE_POLICIES, DEFAULT_POLICY
+
+
+@dataclass(frozen=True)
+class DiffusionSize:
+    """The diffusion policy's U-Net and sampler (``--policy diffusion``)."""
+
+    down_dims: tuple[int, ...] = (32, 64, 128)
+    """Channels of the U-Net's levels; the horizon is the chunk rounded up to 2**levels."""
+    kernel_size: int = 5
+    groups: int = 8
+    """Group norm groups; must divide every width."""
+    step_embed_dim: int = 64
+    """Width of the diffusion-step embedding."""
+    train_timesteps: int = 100
+    inference_steps: int = 10
+    """DDIM steps per chunk at inference."""
+
+    def __post_init__(self) -> None:
+        if not self.down_dims or any(d <= 0 or d % self.groups for d in self.down_dims):
+            raise ConfigError(
+                f"diffusion down_dims {self.down_dims}: positive widths divisible by groups "
+                f"{self.groups}"
+            )
+        for name in ("kernel_size", "groups", "step_embed_dim", "train_timesteps"):
+            require_positive(name, getattr(self, name))
+        if not 0 < self.inference_steps <= self.train_timesteps:
+            raise ConfigError(
+                f"diffusion inference_steps {self.inference_steps}: 1..{self.train_timesteps}"
+            )
 
 
 @dataclass(frozen=True)
 class BackboneTrainConfig:
-    """Settings of one training of the embedded backbone (``vtb train-backbone``)."""
+    """Settings of one training of a backbone policy (``vtb train-backbone``)."""
 
     steps: int = 6000
     """About 8 minutes on this CPU at the default size (measured: 6,000 steps in 459 s, one
@@ -33,8 +63,13 @@ class BackboneTrainConfig:
 
     precision: str = Precision.BFLOAT16.value
     """The dtype the loss is computed in (``core.run.precision``); weights stay float32."""
+    policy: str = DEFAULT_POLICY
+    """lerobot's policy type (``study.training.backbones.registry``); the ACT sizes above
+    apply to ``act`` only."""
+    diffusion: DiffusionSize = DiffusionSize()
 
     def __post_init__(self) -> None:
+        BACKBONE_POLICIES.require(self.policy)
         Precision.parse(self.precision)
         require_positive("--steps", self.steps)
         require_positive("--batch-size", self.batch_size)
@@ -43,3 +78,14 @@ class BackboneTrainConfig:
             require_positive(name, getattr(self, name))
         require_positive("checkpoint_every", self.checkpoint_every)
         require_seed("--seed", self.seed)
+
+
+def config_from_stored(stored: dict) -> BackboneTrainConfig:
+    """The configuration a checkpoint stored (``asdict``), nested sizes rebuilt; a run stored
+    before a field existed gets its default, which is what it ran with."""
+    values = dict(stored)
+    if isinstance(values.get("diffusion"), dict):
+        size = dict(values["diffusion"])
+        size["down_dims"] = tuple(size.get("down_dims", DiffusionSize.down_dims))
+        values["diffusion"] = DiffusionSize(**size)
+    return BackboneTrainConfig(**values)

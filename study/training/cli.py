@@ -11,6 +11,7 @@ from adapter.train_config import TrainConfig
 from core.errors import require_output
 from core.run.settings_check import given_or, given_settings
 from study.training.backbone_train_config import BackboneTrainConfig
+from study.training.backbones.registry import BACKBONE_POLICIES, DEFAULT_POLICY
 
 # torch, lerobot and the trainings load inside the commands, after the output is checked:
 # building the parser, and so ``vtb --help``, imports none of them.
@@ -18,6 +19,7 @@ from study.training.backbone_train_config import BackboneTrainConfig
 
 def _cmd_train_backbone(args: argparse.Namespace) -> int:
     require_output("--out", args.out, may_exist=args.resume)
+    policy = BACKBONE_POLICIES.create(given_or(args.policy, DEFAULT_POLICY))
     from dataset.torch_threads import use_torch_threads
     from study.training.train_backbone import train_backbone
 
@@ -27,12 +29,13 @@ def _cmd_train_backbone(args: argparse.Namespace) -> int:
         args.root,
         args.out,
         BackboneTrainConfig(
-            steps=args.steps,
+            steps=given_or(args.steps, policy.default_steps),
             batch_size=given_or(args.batch_size, d.batch_size),
             seed=given_or(args.seed, d.seed),
             with_force=args.with_force,
+            policy=policy.name,
         ),
-        given=given_settings(args, {"batch_size": "batch_size", "seed": "seed"})
+        given=given_settings(args, {"batch_size": "batch_size", "seed": "seed", "policy": "policy"})
         | ({"with_force"} if args.with_force else set()),
         repo_id=args.repo_id,
         progress=not args.quiet,
@@ -82,14 +85,20 @@ def _cmd_train_refiner(args: argparse.Namespace) -> int:
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "train-backbone",
-        help="train the embedded default backbone (a small lerobot ACT, CPU)",
-        description="Inputs: joint state and visible scene state only; chunk size 50; no hub, "
-        "no pretrained weights. The result is a lerobot checkpoint for --backbone lerobot:CKPT.",
+        help="train a backbone policy from scratch (default: the embedded small lerobot ACT)",
+        description="lerobot's own policy of the chosen type, sized for this CPU. Inputs: joint "
+        "state and visible scene state only; chunk size 50; no hub, no pretrained weights. The "
+        "result is a lerobot checkpoint for --backbone lerobot:CKPT.",
     )
     p.add_argument("root", help="LeRobot dataset made by vtb export")
     p.add_argument("--out", required=True, help="checkpoint folder; must not exist unless --resume")
-    p.add_argument("--steps", type=int, default=BackboneTrainConfig().steps)
     # Defaults are None so that --resume knows which were given (and refuses other values).
+    p.add_argument(
+        "--policy",
+        choices=BACKBONE_POLICIES.names(),
+        help=f"lerobot policy type (default {DEFAULT_POLICY})",
+    )
+    p.add_argument("--steps", type=int, help="default: the policy's (6000)")
     p.add_argument("--batch-size", type=int, help=f"default {BackboneTrainConfig().batch_size}")
     p.add_argument("--seed", type=int, help="default 0")
     p.add_argument("--repo-id", default="local/vtb")

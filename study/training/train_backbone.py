@@ -1,16 +1,18 @@
-"""The embedded default backbone: a small lerobot ACT policy trained from scratch on CPU.
+"""A backbone trained from scratch on CPU: lerobot's policy of the registered type
+(``study.training.backbones``; the default, a small ACT, is the embedded backbone).
 
 Its inputs are the joint state and the visible scene state only (no images, forces, torques
-or hidden parameters); chunk size 50. With ``with_force`` (the force-backbone baseline) its
-``observation.state`` also carries the estimated wrench and external joint torques
-(``dataset.force_state``), since lerobot reads proprioception from that key only. The
-checkpoint is a plain lerobot policy folder (policy, pre- and post-processors, and
-``vtb_backbone.json`` with the state's names and the training's progress), used as
-``lerobot:CKPT`` everywhere else. SIGINT or SIGTERM writes the checkpoint of the steps done,
-marked ``"finished": false``, as is the checkpoint kept every ``checkpoint_every`` steps (a
-run killed outright loses no more than those); ``training_state/`` (the optimiser, the step and
-the random streams, ``core.run.random_state``) lets ``--resume`` continue it bitwise as if it
-had never stopped, and evaluation refuses an unfinished backbone unless told otherwise.
+or hidden parameters) unless the policy type needs more; chunk size 50. With ``with_force``
+(the force-backbone baseline) its ``observation.state`` also carries the estimated wrench
+and external joint torques (``dataset.force_state``), since lerobot reads proprioception
+from that key only. The checkpoint is a plain lerobot policy folder (policy, pre- and
+post-processors, and ``vtb_backbone.json`` with the policy type, the state's names and the
+training's progress), used as ``lerobot:CKPT`` everywhere else. SIGINT or SIGTERM writes
+the checkpoint of the steps done, marked ``"finished": false``, as is the checkpoint kept
+every ``checkpoint_every`` steps (a run killed outright loses no more than those);
+``training_state/`` (the optimiser, the step and the random streams,
+``core.run.random_state``) lets ``--resume`` continue it bitwise as if it had never
+stopped, and evaluation refuses an unfinished backbone unless told otherwise.
 """
 
 from __future__ import annotations
@@ -21,7 +23,6 @@ from collections.abc import Callable, Collection
 from dataclasses import asdict, replace
 from pathlib import Path
 
-import numpy as np
 import torch
 
 from adapter.checkpoint import load_optimizer, load_weights, save_optimizer
@@ -34,17 +35,18 @@ from core.run.random_state import RandomState
 from core.run.settings_check import check_resumed_training
 from core.run.train_loop import LoopSettings, TrainLoop, make_optimizer
 from dataset.backbones.lerobot_policy import SUMMARY
-from dataset.features import ACTION, EFFORT, ENV_STATE, STATE, WRENCH
+from dataset.features import STATE
 from dataset.force_state import (
     FORCE_STATE_NAMES,
     PLAIN_STATE_NAMES,
     state_layout,
-    state_with_force,
     stats_with_force,
 )
 from dataset.lerobot_root import open_dataset
 from dataset.torch_threads import use_training_threads
-from study.training.backbone_train_config import BackboneTrainConfig
+from study.training.backbone_train_config import BackboneTrainConfig, config_from_stored
+from study.training.backbones.registry import BACKBONE_POLICIES
+from study.training.backbones.samples import ChunkSamples
 
 TRAIN_STATE = "training_state"
 """Folder in the checkpoint: optimiser state and step, for ``--resume``."""
@@ -87,43 +89,6 @@ def refuse_unfinished_backbone(spec: str, allow: bool = False) -> None:
             f"{summary.get('steps_planned')} steps); continue it with vtb train-backbone "
             "--resume, or pass --allow-unfinished"
         )
-
-
-class _Chunks(torch.utils.data.Dataset):
-    """(state, env state, 50-step action chunk with padding flags) from the parquet columns,
-    without decoding the videos the backbone does not read."""
-
-    def __init__(self, ds, chunk: int, with_force: bool) -> None:
-        rows = ds.hf_dataset.with_format("numpy")
-        self.state = np.asarray(rows[STATE], dtype=np.float32)
-        if with_force and self.state.shape[1] == len(PLAIN_STATE_NAMES):
-            self.state = state_with_force(
-                self.state,
-                np.asarray(rows[WRENCH], dtype=np.float32),
-                np.asarray(rows[EFFORT], dtype=np.float32),
-            )
-        self.env = np.asarray(rows[ENV_STATE], dtype=np.float32)
-        self.action = np.asarray(rows[ACTION], dtype=np.float32)
-        self.episode = np.asarray(rows["episode_index"])
-        self.chunk = chunk
-        ends = {}
-        for i, e in enumerate(self.episode):
-            ends[int(e)] = i
-        self.end = np.array([ends[int(e)] for e in self.episode])
-
-    def __len__(self) -> int:
-        return len(self.state)
-
-    def __getitem__(self, i: int) -> dict:
-        idx = np.arange(i, i + self.chunk)
-        pad = idx > self.end[i]
-        idx = np.minimum(idx, self.end[i])
-        return {
-            STATE: self.state[i],
-            ENV_STATE: self.env[i],
-            ACTION: self.action[idx],
-            "action_is_pad": pad,
-        }
 
 
 class _EpochBatches:
@@ -177,7 +142,7 @@ def train_backbone(
     if resume:
         cfg = _resumed_config(out, root, cfg, given)
     ds = open_dataset(root, repo_id)  # checked before lerobot's policies load (seconds)
-    from lerobot.policies.act.configuration_act import ACTConfig
+    kind = BACKBONE_POLICIES.create(cfg.policy)
     from lerobot.policies.factory import make_policy, make_pre_post_processors
     from lerobot.utils.feature_utils import dataset_to_policy_features
 
@@ -194,24 +159,19 @@ def train_backbone(
         if layout == PLAIN_STATE_NAMES:  # build the state with force from the three features
             stats = {**stats, STATE: stats_with_force(stats)}
             feats[STATE] = replace(feats[STATE], shape=(len(FORCE_STATE_NAMES),))
-    act = ACTConfig(
-        chunk_size=cfg.chunk_size,
-        n_action_steps=cfg.chunk_size,
-        dim_model=cfg.dim_model,
-        n_heads=cfg.heads,
-        dim_feedforward=cfg.feedforward,
-        n_encoder_layers=cfg.encoder_layers,
-        n_decoder_layers=1,
-        use_vae=False,
-        pretrained_backbone_weights=None,
-        device="cpu",
-        push_to_hub=False,
-        optimizer_lr=cfg.lr,
+    missing = [k for k in kind.inputs(feats) if k not in feats]
+    if missing:
+        raise InputFileError(root, f"no {', '.join(missing)}: --policy {cfg.policy} reads it")
+    config = kind.config(cfg, feats)
+    policy = make_policy(config, ds_meta=ds.meta)
+    pre, post = make_pre_post_processors(config, dataset_stats=stats)
+    data = ChunkSamples(
+        ds,
+        list(config.input_features),
+        config.action_delta_indices,
+        config.observation_delta_indices,
+        with_force=cfg.with_force,
     )
-    act.input_features = {k: feats[k] for k in (STATE, ENV_STATE)}  # never forces or images
-    policy = make_policy(act, ds_meta=ds.meta)
-    pre, post = make_pre_post_processors(act, dataset_stats=stats)
-    data = _Chunks(ds, cfg.chunk_size, cfg.with_force)
     optimizer = make_optimizer(policy.parameters(), cfg.lr, 1e-4)
 
     def summarize(step: int, loss_value: float) -> dict:
@@ -221,7 +181,8 @@ def train_backbone(
             "finished": step >= cfg.steps,
             "final_loss": loss_value,
             "dataset": str(root.resolve()),
-            "inputs": [STATE, ENV_STATE],
+            "policy": cfg.policy,
+            "inputs": list(config.input_features),
             "state_names": list(names),
             "with_force": cfg.with_force,
             "chunk_size": cfg.chunk_size,
@@ -288,8 +249,9 @@ def _resumed_config(
     if cfg.steps < int(summary["steps"]):
         raise ConfigError(f"--steps {cfg.steps}: {out} already has {summary['steps']} steps")
     try:
-        return BackboneTrainConfig(**{**stored_training(summary["train"]), "steps": cfg.steps})
-    except (KeyError, TypeError) as exc:
+        stored = config_from_stored(stored_training(summary["train"]))
+        return replace(stored, steps=cfg.steps)
+    except (KeyError, TypeError, ConfigError) as exc:
         raise InputFileError(out / SUMMARY, f"no training configuration ({exc})") from None
 
 

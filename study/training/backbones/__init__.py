@@ -1,0 +1,1 @@
+"""The backbone policies ``vtb train-backbone --policy`` trains: lerobot's own, sized for a CPU."""

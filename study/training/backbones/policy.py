@@ -1,0 +1,43 @@
+"""What a backbone policy is: lerobot's configuration of one policy type, sized for this CPU.
+
+Every policy trains through the one loop of ``study.training.train_backbone`` and is read back
+by ``dataset.backbones.lerobot_policy`` from its lerobot checkpoint; a policy only says how its
+lerobot configuration is built and which dataset features it reads.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from typing import TYPE_CHECKING, ClassVar
+
+from dataset.features import ENV_STATE, STATE
+
+if TYPE_CHECKING:
+    from lerobot.configs.policies import PreTrainedConfig
+    from lerobot.configs.types import PolicyFeature
+
+    from study.training.backbone_train_config import BackboneTrainConfig
+
+
+class BackbonePolicy(ABC):
+    """A registered backbone policy type (``act``, ``diffusion``, ...)."""
+
+    name: ClassVar[str]
+    """Its ``--policy`` name, which is also lerobot's policy type."""
+    about: ClassVar[str]
+    """One line for ``--help``: the architecture and its size here."""
+    default_steps: ClassVar[int]
+    """Training steps when ``--steps`` is not given."""
+
+    def inputs(self, features: dict[str, PolicyFeature]) -> tuple[str, ...]:
+        """The dataset features the policy reads (``features``: the dataset's, as lerobot
+        types them). The joint state and the visible scene state: never forces, hidden
+        parameters or, unless a policy needs them, images."""
+        return (STATE, ENV_STATE)
+
+    @abstractmethod
+    def config(
+        self, cfg: BackboneTrainConfig, features: dict[str, PolicyFeature]
+    ) -> PreTrainedConfig:
+        """lerobot's configuration for one training, its ``input_features`` set to
+        ``inputs(features)`` (action chunk: ``cfg.chunk_size`` steps)."""
