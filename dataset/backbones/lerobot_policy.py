@@ -27,6 +27,9 @@ from dataset.force_state import PLAIN_STATE_NAMES, state_layout
 
 SUMMARY = "vtb_backbone.json"
 """Written beside the weights by ``vtb train-backbone``: inputs, state names, training."""
+VLM_FOLDER = "vlm"
+"""A checkpoint's own vision-language model folder (architecture, processor, tokenizer),
+which its ``vlm_model_name`` and tokenizer step are pointed at wherever the checkpoint lies."""
 
 
 class LeRobotBackbone(Backbone):
@@ -40,8 +43,14 @@ class LeRobotBackbone(Backbone):
         try:
             config = PreTrainedConfig.from_pretrained(self.path)
             config.device = device
+            overrides = {}
+            if (self.path / VLM_FOLDER).is_dir():
+                config.vlm_model_name = str((self.path / VLM_FOLDER).resolve())
+                overrides = {"tokenizer_processor": {"tokenizer_name": config.vlm_model_name}}
             self.policy = get_policy_class(config.type).from_pretrained(self.path, config=config)
-            self.pre, self.post = make_pre_post_processors(config, pretrained_path=str(self.path))
+            self.pre, self.post = make_pre_post_processors(
+                config, pretrained_path=str(self.path), preprocessor_overrides=overrides
+            )
         except (OSError, ValueError, KeyError, json.JSONDecodeError) as exc:
             raise InputFileError(self.path, f"cannot load the policy ({exc})") from None
         self.policy.eval()

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 from core.errors import ConfigError, require_positive, require_seed
 from core.run.precision import Precision
+from study.training.backbones.local_vlm import VlmSize
 from study.training.backbones.registry import BACKBONE_POLICIES, DEFAULT_POLICY
 
 
@@ -40,6 +41,21 @@ class DiffusionSize:
 
 
 @dataclass(frozen=True)
+class SmolVLASize:
+    """SmolVLA's reduced VLM and its action expert (``--policy smolvla``)."""
+
+    vlm: VlmSize = VlmSize()
+    expert_width: float = 0.75
+    """The action expert's width against the VLM's text width."""
+    flow_steps: int = 10
+    """Euler steps of the flow at inference."""
+
+    def __post_init__(self) -> None:
+        require_positive("expert_width", self.expert_width)
+        require_positive("flow_steps", self.flow_steps)
+
+
+@dataclass(frozen=True)
 class BackboneTrainConfig:
     """Settings of one training of a backbone policy (``vtb train-backbone``)."""
 
@@ -67,6 +83,7 @@ class BackboneTrainConfig:
     """lerobot's policy type (``study.training.backbones.registry``); the ACT sizes above
     apply to ``act`` only."""
     diffusion: DiffusionSize = DiffusionSize()
+    smolvla: SmolVLASize = SmolVLASize()
 
     def __post_init__(self) -> None:
         BACKBONE_POLICIES.require(self.policy)
@@ -88,4 +105,8 @@ def config_from_stored(stored: dict) -> BackboneTrainConfig:
         size = dict(values["diffusion"])
         size["down_dims"] = tuple(size.get("down_dims", DiffusionSize.down_dims))
         values["diffusion"] = DiffusionSize(**size)
+    if isinstance(values.get("smolvla"), dict):
+        size = dict(values["smolvla"])
+        size["vlm"] = VlmSize(**size.get("vlm", {}))
+        values["smolvla"] = SmolVLASize(**size)
     return BackboneTrainConfig(**values)

@@ -19,8 +19,9 @@ from __future__ import annotations
 
 import json
 import shutil
+import tempfile
 from collections.abc import Callable, Collection
-from dataclasses import asdict, replace
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
 import torch
@@ -46,7 +47,6 @@ from dataset.lerobot_root import open_dataset
 from dataset.torch_threads import use_training_threads
 from study.training.backbone_train_config import BackboneTrainConfig, config_from_stored
 from study.training.backbones.registry import BACKBONE_POLICIES
-from study.training.backbones.samples import ChunkSamples
 
 TRAIN_STATE = "training_state"
 """Folder in the checkpoint: optimiser state and step, for ``--resume``."""
@@ -162,16 +162,40 @@ def train_backbone(
     missing = [k for k in kind.inputs(feats) if k not in feats]
     if missing:
         raise InputFileError(root, f"no {', '.join(missing)}: --policy {cfg.policy} reads it")
-    config = kind.config(cfg, feats)
-    policy = make_policy(config, ds_meta=ds.meta)
-    pre, post = make_pre_post_processors(config, dataset_stats=stats)
-    data = ChunkSamples(
-        ds,
-        list(config.input_features),
-        config.action_delta_indices,
-        config.observation_delta_indices,
-        with_force=cfg.with_force,
-    )
+    with tempfile.TemporaryDirectory(prefix="vtb-backbone-") as support:
+        config = kind.config(cfg, feats, Path(support))
+        policy = make_policy(config, ds_meta=ds.meta)
+        pre, post = make_pre_post_processors(config, dataset_stats=stats)
+        model = _Model(policy, pre, post, Path(support), list(config.input_features), names)
+        data = kind.samples(ds, config, cfg.with_force, log)
+        return _train(root, out, cfg, model, data, resume=resume, progress=progress, log=log)
+
+
+@dataclass(frozen=True)
+class _Model:
+    """What a training trains and saves: lerobot's policy and processors, and the files the
+    checkpoint keeps beside them (``support``)."""
+
+    policy: torch.nn.Module
+    pre: object
+    post: object
+    support: Path
+    inputs: list[str]
+    state_names: tuple[str, ...]
+
+
+def _train(
+    root: Path,
+    out: Path,
+    cfg: BackboneTrainConfig,
+    model: _Model,
+    data: torch.utils.data.Dataset,
+    *,
+    resume: bool,
+    progress: bool,
+    log: Callable[[str], None],
+) -> dict:
+    policy, pre = model.policy, model.pre
     optimizer = make_optimizer(policy.parameters(), cfg.lr, 1e-4)
 
     def summarize(step: int, loss_value: float) -> dict:
@@ -182,8 +206,8 @@ def train_backbone(
             "final_loss": loss_value,
             "dataset": str(root.resolve()),
             "policy": cfg.policy,
-            "inputs": list(config.input_features),
-            "state_names": list(names),
+            "inputs": model.inputs,
+            "state_names": list(model.state_names),
             "with_force": cfg.with_force,
             "chunk_size": cfg.chunk_size,
             "parameters": sum(p.numel() for p in policy.parameters()),
@@ -218,7 +242,7 @@ def train_backbone(
 
         def after(done: int, loss: float) -> None:
             if done < cfg.steps and done % cfg.checkpoint_every == 0:
-                _save(out, policy, pre, post, optimizer, summarize(done, loss), batches.state())
+                _save(out, model, optimizer, summarize(done, loss), batches.state())
                 if not progress:
                     log(f"{out}: step {done} of {cfg.steps}, loss {loss:.4f}")
 
@@ -226,7 +250,7 @@ def train_backbone(
         step, last = TrainLoop(settings, policy, optimizer, guard).run(start, loss_of, after)
         loss_value = last if step > start else loss_value
         summary = summarize(step, loss_value)
-        _save(out, policy, pre, post, optimizer, summary, batches.state())
+        _save(out, model, optimizer, summary, batches.state())
         if not summary["finished"]:
             guard.raise_if_interrupted(
                 f"{out}: checkpoint of step {step} of {cfg.steps} kept, marked unfinished; "
@@ -257,21 +281,21 @@ def _resumed_config(
 
 def _save(
     out: Path,
-    policy,
-    pre,
-    post,
+    model: _Model,
     optimizer: torch.optim.Optimizer,
     summary: dict,
     random: RandomState,
 ) -> None:
-    """The lerobot checkpoint, the summary and the training state (with the loop's ``random``
-    streams), built beside ``out`` and moved into place whole (replacing an unfinished one)."""
+    """The lerobot checkpoint with its support files, the summary and the training state
+    (with the loop's ``random`` streams), built beside ``out`` and moved into place whole
+    (replacing an unfinished one)."""
     tmp = partial_path(out)
     shutil.rmtree(tmp, ignore_errors=True)
     try:
-        policy.save_pretrained(tmp)
-        pre.save_pretrained(tmp)
-        post.save_pretrained(tmp)
+        shutil.copytree(model.support, tmp)
+        model.policy.save_pretrained(tmp)
+        model.pre.save_pretrained(tmp)
+        model.post.save_pretrained(tmp)
         (tmp / TRAIN_STATE).mkdir()
         save_optimizer(tmp / TRAIN_STATE, optimizer, {"step": summary["steps"], **summary}, random)
         (tmp / SUMMARY).write_text(json.dumps(summary, indent=1))

@@ -1,80 +1,17 @@
-"""The seed's VLA backbones, offline: SmolVLA at tiny size through ``lerobot:PATH`` in
-``vtb residuals`` and ``vtb eval``; of pi0 and pi0.5, why they cannot be tiny, and their
-processors."""
+"""pi0 and pi0.5 offline: why they cannot be tiny, and their processors. (SmolVLA trains at
+reduced size: ``tests/study/training/test_backbone_policies.py``.)"""
 
-import json
-from pathlib import Path
-
-import numpy as np
 import pytest
 import torch
 
-from dataset.backbones.registry import make_backbone
 from dataset.features import STATE, image_key
-from recorder.reader import read_episode
-from vtb.cli import main
 
-from .tiny_vla import PALIGEMMA_NAME, local_paligemma_tokenizer, tiny_smolvla
+from .tiny_vla import PALIGEMMA_NAME, local_paligemma_tokenizer
 
 
 @pytest.fixture(autouse=True)
 def offline(monkeypatch) -> None:
     monkeypatch.setenv("HF_HUB_OFFLINE", "1")  # nothing may come from the hub
-
-
-@pytest.fixture(scope="module")
-def smolvla(exported, tmp_path_factory) -> Path:
-    with pytest.MonkeyPatch.context() as mp:
-        mp.setenv("HF_HUB_OFFLINE", "1")
-        return tiny_smolvla(exported, tmp_path_factory.mktemp("smolvla"))
-
-
-def test_tiny_smolvla_is_a_lerobot_checkpoint_with_processors(smolvla) -> None:
-    config = json.loads((smolvla / "config.json").read_text())
-    assert config["type"] == "smolvla" and Path(config["vlm_model_name"]).is_dir()
-    steps = json.loads((smolvla / "policy_preprocessor.json").read_text())["steps"]
-    tokenizer = next(s for s in steps if s["registry_name"] == "tokenizer_processor")
-    assert tokenizer["config"]["tokenizer_name"] == config["vlm_model_name"]
-    backbone = make_backbone(f"lerobot:{smolvla}")
-    n = sum(p.numel() for p in backbone.policy.parameters())
-    assert n < 1_000_000 and backbone.horizon == 50
-    assert backbone.input_keys == {image_key("left"), image_key("wrist"), STATE}
-    rng = np.random.default_rng(0)
-    obs = {
-        STATE: rng.normal(size=8),
-        image_key("left"): rng.random((3, 48, 64)),
-        image_key("wrist"): rng.random((3, 48, 64)),
-        "task": "press the pump head of the bottle all the way down",
-    }
-    torch.manual_seed(1)
-    chunk = backbone.predict_chunk(obs)
-    assert chunk.shape == (50, 8) and np.isfinite(chunk).all()
-    torch.manual_seed(1)
-    other = backbone.predict_chunk({**obs, image_key("wrist"): np.zeros((3, 48, 64))})
-    assert not np.allclose(chunk, other)  # it looks at the camera
-
-
-def test_tiny_smolvla_through_residuals_and_a_two_trial_eval(smolvla, exported, tmp_path):
-    res = tmp_path / "res"
-    spec = f"lerobot:{smolvla}"
-    assert (
-        main(
-            ["residuals", str(exported), "--backbone", spec, "--out", str(res)]
-            + ["--stride", "30", "--quiet"]
-        )
-        == 0
-    )
-    manifest = json.loads((res / "manifest.json").read_text())
-    assert str(smolvla.resolve()) in manifest["backbone"] and manifest["counts"]["samples"] > 0
-    trials, results = tmp_path / "trials", tmp_path / "eval.json"
-    argv = ["eval", "--task", "pump_bottle", "--backbone", spec, "--trials", "2", "--limit", "1"]
-    assert main([*argv, "--out", str(trials), "--json", str(results)]) == 0
-    (result,) = json.loads(results.read_text())
-    assert result["method"] == "backbone" and result["trials"] == 2
-    for outcome in result["outcomes"]:
-        ep = read_episode(results.parent / outcome["file"], images=False)  # relative to it
-        assert ep.complete and 0.9 < ep.time[-1] <= 1.0
-        assert not np.allclose(ep.q_des[0], ep.q_des[-1])  # the chunk's actions were sent
 
 
 def test_pi0_and_pi05_have_no_tiny_size() -> None:

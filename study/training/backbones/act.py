@@ -3,6 +3,7 @@ parameters at the default size)."""
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 from study.training.backbones.policy import BackbonePolicy
@@ -20,7 +21,7 @@ class ActPolicy(BackbonePolicy):
     default_steps = 6000
 
     def config(
-        self, cfg: BackboneTrainConfig, features: dict[str, PolicyFeature]
+        self, cfg: BackboneTrainConfig, features: dict[str, PolicyFeature], support: Path
     ) -> PreTrainedConfig:
         from lerobot.policies.act.configuration_act import ACTConfig
 

@@ -10,6 +10,7 @@ The U-Net's horizon is the chunk rounded up to its downsampling factor; the firs
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 from study.training.backbones.policy import BackbonePolicy
@@ -33,7 +34,7 @@ class DiffusionPolicy(BackbonePolicy):
     default_steps = 6000
 
     def config(
-        self, cfg: BackboneTrainConfig, features: dict[str, PolicyFeature]
+        self, cfg: BackboneTrainConfig, features: dict[str, PolicyFeature], support: Path
     ) -> PreTrainedConfig:
         from lerobot.policies.diffusion.configuration_diffusion import DiffusionConfig
 

@@ -8,9 +8,12 @@ lerobot configuration is built and which dataset features it reads.
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from collections.abc import Callable
+from pathlib import Path
 from typing import TYPE_CHECKING, ClassVar
 
 from dataset.features import ENV_STATE, STATE
+from study.training.backbones.samples import ChunkSamples
 
 if TYPE_CHECKING:
     from lerobot.configs.policies import PreTrainedConfig
@@ -37,7 +40,21 @@ class BackbonePolicy(ABC):
 
     @abstractmethod
     def config(
-        self, cfg: BackboneTrainConfig, features: dict[str, PolicyFeature]
+        self, cfg: BackboneTrainConfig, features: dict[str, PolicyFeature], support: Path
     ) -> PreTrainedConfig:
         """lerobot's configuration for one training, its ``input_features`` set to
-        ``inputs(features)`` (action chunk: ``cfg.chunk_size`` steps)."""
+        ``inputs(features)`` (action chunk: ``cfg.chunk_size`` steps). Files the policy needs
+        beside its weights (a local VLM) go into the folder ``support``, which the checkpoint
+        keeps."""
+
+    def samples(
+        self, ds, config: PreTrainedConfig, with_force: bool, log: Callable[[str], None]
+    ) -> ChunkSamples:
+        """The training samples: the non-image inputs from the parquet columns."""
+        return ChunkSamples(
+            ds,
+            list(config.input_features),
+            config.action_delta_indices,
+            config.observation_delta_indices,
+            with_force=with_force,
+        )

@@ -15,6 +15,7 @@ if TYPE_CHECKING:
 _ENTRIES = (
     ("act", "act", "ActPolicy"),
     ("diffusion", "diffusion", "DiffusionPolicy"),
+    ("smolvla", "smolvla", "SmolVLAPolicy"),
 )
 """(``--policy`` name, module under ``study.training.backbones``, class)."""
 

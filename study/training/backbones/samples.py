@@ -1,6 +1,7 @@
 """A backbone's training samples from the export's parquet columns, without decoding videos.
 
-Each sample holds the policy's observation features at the offsets its lerobot configuration
+Each sample holds the policy's observation features (camera frames, when given, from frames
+decoded once: ``study.training.backbones.frames``) at the offsets its lerobot configuration
 asks for (``observation_delta_indices``; none: the current frame alone, no time axis) and the
 action chunk at ``action_delta_indices``, with ``action_is_pad`` where an offset leaves the
 episode (the frame is then the episode's first or last, as lerobot's own loader pads).
@@ -27,11 +28,18 @@ class ChunkSamples(torch.utils.data.Dataset):
         action_offsets: Sequence[int],
         observation_offsets: Sequence[int] | None = None,
         with_force: bool = False,
+        frames: dict[str, np.ndarray] | None = None,
+        tasks: Sequence[str] | None = None,
     ) -> None:
         rows = ds.hf_dataset.with_format("numpy")
+        self.frames = frames or {}
+        """Camera key -> (N, 3, h, w) uint8, the current frame of each row."""
+        self.tasks = tasks
+        """Each row's instruction, for a language-conditioned policy."""
         self.features: dict[str, np.ndarray] = {}
         for key in inputs:
-            self.features[key] = np.asarray(rows[key], dtype=np.float32)
+            if key not in self.frames:
+                self.features[key] = np.asarray(rows[key], dtype=np.float32)
         state = self.features.get(STATE)
         if with_force and state is not None and state.shape[1] == len(PLAIN_STATE_NAMES):
             self.features[STATE] = state_with_force(
@@ -68,4 +76,8 @@ class ChunkSamples(torch.utils.data.Dataset):
             obs = np.clip(i + self.observation_offsets, self.start[i], self.end[i])
             for key, column in self.features.items():
                 sample[key] = column[obs]
+        for key, frames in self.frames.items():
+            sample[key] = torch.from_numpy(frames[i]).float() / 255.0
+        if self.tasks is not None:
+            sample["task"] = self.tasks[i]
         return sample

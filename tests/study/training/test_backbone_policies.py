@@ -17,12 +17,19 @@ from recorder.reader import read_episode
 from study.evaluation.evaluate import evaluate
 from study.evaluation.settings import EvalSettings, MethodRun
 from study.methods.names import MethodName
-from study.training.backbone_train_config import BackboneTrainConfig, DiffusionSize
+from study.training.backbone_train_config import BackboneTrainConfig, DiffusionSize, SmolVLASize
+from study.training.backbones.local_vlm import VlmSize
 from study.training.backbones.registry import BACKBONE_POLICIES
 from study.training.train_backbone import train_backbone
 
 TINY = dict(steps=3, dim_model=32, heads=2, feedforward=64)
-SIZES = {"diffusion": DiffusionSize(down_dims=(16, 32), step_embed_dim=16, inference_steps=3)}
+TINY_VLM = VlmSize(
+    image=16, patch=8, vision_width=16, vision_layers=1, text_width=32, text_layers=2
+)
+SIZES = {
+    "diffusion": DiffusionSize(down_dims=(16, 32), step_embed_dim=16, inference_steps=3),
+    "smolvla": SmolVLASize(vlm=TINY_VLM, flow_steps=2),
+}
 
 
 @pytest.fixture(scope="module", params=BACKBONE_POLICIES.names())
@@ -35,9 +42,18 @@ def trained(request, exported, tmp_path_factory):
     return name, out, summary
 
 
+def _observation(keys) -> dict:
+    rng = np.random.default_rng(0)
+    obs = {"task": "press the pump head of the bottle all the way down"}
+    for key in keys:
+        shape = {STATE: (8,), ENV_STATE: (2,)}.get(key, (3, 48, 64))  # the fixture's cameras
+        obs[key] = rng.random(shape)
+    return obs
+
+
 def test_the_registry_lists_every_policy_and_refuses_others() -> None:
-    assert {"act", "diffusion"} <= set(BACKBONE_POLICIES.names())
-    with pytest.raises(UnknownNameError, match="act.*diffusion"):
+    assert {"act", "diffusion", "smolvla"} <= set(BACKBONE_POLICIES.names())
+    with pytest.raises(UnknownNameError, match="act.*diffusion.*smolvla"):
         BackboneTrainConfig(policy="pi0")
 
 
@@ -46,16 +62,19 @@ def test_a_policy_is_stored_and_read_back_as_its_type(trained) -> None:
     assert summary["policy"] == name and summary["finished"]
     assert json.loads((out / "config.json").read_text())["type"] == name
     backbone = make_backbone(f"lerobot:{out}")
-    assert backbone.horizon == 50 and backbone.input_keys == {STATE, ENV_STATE}
-    obs = {STATE: np.linspace(-0.3, 0.3, 8), ENV_STATE: np.array([0.5, 0.0])}
+    assert backbone.horizon == 50 and set(summary["inputs"]) == backbone.input_keys
+    obs = _observation(backbone.input_keys)
     first = backbone.predict_chunk(obs)
     assert first.shape == (50, 8) and np.isfinite(first).all()
     # One observation gives one chunk, whatever ran before (a sampler seeds its own noise).
     np.random.default_rng(0).random(3)
     np.testing.assert_array_equal(backbone.predict_chunk(obs), first)
-    other = {STATE: obs[STATE] + 0.1, ENV_STATE: obs[ENV_STATE]}
+    other = {**obs, STATE: obs[STATE] + 0.1}
     both = backbone.predict_chunks([obs, other])
     assert both.shape == (2, 50, 8)
+    for camera in (k for k in backbone.input_keys if k.startswith("observation.images.")):
+        dark = backbone.predict_chunk({**obs, camera: np.zeros_like(obs[camera])})
+        assert not np.allclose(dark, first)  # it looks at the camera
 
 
 def test_a_policy_builds_residuals_and_runs_a_trial(trained, exported, tmp_path) -> None:
