@@ -11,6 +11,7 @@ import teleop  # noqa: F401  (sets the headless GL backend before mujoco loads)
 from adapter import cli as adapter_cli
 from core.errors import Interrupted, VtbError, os_error_text
 from dataset import cli as dataset_cli
+from dataset.quality import cli as quality_cli
 from recorder import cli as recorder_cli
 from study import cli as study_cli
 from teleop import cli as teleop_cli
@@ -30,6 +31,7 @@ def build_parser() -> argparse.ArgumentParser:
     viewer_cli.register(sub)
     person_cli.extend_teleop(sub.choices["teleop"])
     dataset_cli.register(sub)
+    quality_cli.register(sub)
     adapter_cli.register(sub)
     study_cli.register(sub)
     return parser

@@ -57,6 +57,9 @@ class Task(ABC):
     name: ClassVar[str]
     instruction: ClassVar[str]
     tool: ClassVar[ToolSpec]
+    required_force: ClassVar[str | None] = None
+    """Name of the hidden parameter that is the force the task needs (N), for analysis
+    only; None when the task names none."""
 
     @abstractmethod
     def sample(self, rng: np.random.Generator) -> TaskVariation:

@@ -81,6 +81,7 @@ class BoardMonitor(TaskMonitor):
 class CleanWhiteboard(Task):
     name = "clean_whiteboard"
     instruction = "wipe the marker off the whiteboard with the eraser"
+    required_force = "ink_force"
     tool = ToolSpec(
         name="eraser",
         length=ERASER_PAD,

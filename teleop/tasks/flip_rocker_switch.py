@@ -55,6 +55,7 @@ class FlipRockerSwitch(Task):
     name = "flip_rocker_switch"
     instruction = "flip the rocker switch on"
     tool = ToolSpec()
+    required_force = "trigger_force"
 
     def sample(self, rng: np.random.Generator) -> TaskVariation:
         return TaskVariation(

@@ -73,6 +73,7 @@ class PlugMonitor(TaskMonitor):
 class InsertPlug(Task):
     name = "insert_plug"
     instruction = "insert the plug into the socket until it is fully seated"
+    required_force = "seat_force"
     tool = ToolSpec(
         name="plug",
         length=PLUG_TIP,

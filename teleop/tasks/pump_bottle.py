@@ -55,6 +55,7 @@ class PumpBottle(Task):
     name = "pump_bottle"
     instruction = "press the pump head of the bottle all the way down"
     tool = ToolSpec()
+    required_force = "full_force"
 
     def sample(self, rng: np.random.Generator) -> TaskVariation:
         full = rng.uniform(28.0, 50.0)
