@@ -17,6 +17,7 @@ from study import cli as study_cli
 from teleop import cli as teleop_cli
 from viewer import cli as viewer_cli
 from viewer import person_cli
+from viewer.gallery import cli as gallery_cli
 from vtb import demo
 
 
@@ -29,6 +30,7 @@ def build_parser() -> argparse.ArgumentParser:
     teleop_cli.register(sub)
     recorder_cli.register(sub)
     viewer_cli.register(sub)
+    gallery_cli.register(sub)
     person_cli.extend_teleop(sub.choices["teleop"])
     dataset_cli.register(sub)
     quality_cli.register(sub)
