@@ -19,6 +19,11 @@ def _cmd_export(args: argparse.Namespace) -> int:
     require_output("--out", args.out, may_exist=True, folder=True)
     if args.workers is not None:
         require_positive("--workers", args.workers)
+    from dataset.quality.curation import curation
+    from dataset.quality.outliers import require_iqr
+
+    require_iqr(args.iqr)
+    chosen = curation(args.where, args.exclude, args.iqr)  # before any recording is read
     from dataset.export import export
 
     report = export(
@@ -32,12 +37,14 @@ def _cmd_export(args: argparse.Namespace) -> int:
         progress=not args.quiet,
         quiet=args.quiet,
         workers=args.workers,
+        curation=chosen,
     )
     if args.quiet:
         return 0
+    left_out = f", excluded {len(report.excluded)}" if chosen.active else ""
     print(
         f"{report.root}: added {len(report.added)} episodes ({report.frames} frames), "
-        f"skipped {len(report.skipped)} files"
+        f"skipped {len(report.skipped)} files{left_out}"
     )
     return 0
 
@@ -109,6 +116,23 @@ def register(sub: argparse._SubParsersAction) -> None:
         default=None,
         help="a new dataset is written in this many parts side by side, then joined "
         "(default: one per CPU core this process may use); an append is written in one",
+    )
+    p.add_argument(
+        "--where",
+        metavar="EXPR",
+        help='keep only the recordings whose vtb inspect metrics match EXPR, e.g. "strict and '
+        'not flags", "peak_force < 60"; the others, and why, go into meta/vtb_sources.json',
+    )
+    p.add_argument(
+        "--exclude",
+        metavar="FILE",
+        help="leave out the recordings FILE lists (EPISODE_ID [reason] per line, # comments)",
+    )
+    p.add_argument(
+        "--iqr",
+        type=float,
+        default=1.5,
+        help="IQR multiplier of the outlier flags --where sees (default 1.5)",
     )
     p.add_argument(
         "--quiet",

@@ -6,6 +6,8 @@ the next export into ROOT reports and removes what it left (:mod:`dataset.export
 Corrupt files are skipped with a message; incomplete or failed episodes too, unless asked for.
 With ``state_with_force``, ``observation.state`` also holds the wrench and the external torques
 (``dataset.force_state``), the only place lerobot's stock policies read proprioception from.
+A ``curation`` (``--where``, ``--exclude``) leaves recordings out by their quality metrics or
+by name; each left out, with why, goes into ``meta/vtb_sources.json`` (:mod:`dataset.sources`).
 """
 
 from __future__ import annotations
@@ -29,7 +31,14 @@ from dataset.features import (
 from dataset.force_state import FORCE_STATE_NAMES, PLAIN_STATE_NAMES
 from dataset.lerobot_root import require_dataset
 from dataset.library_noise import library_noise
-from dataset.sources import SourceEntry, read_sources, write_sources
+from dataset.quality.curation import Curation, curate
+from dataset.sources import (
+    ExcludedEntry,
+    SourceEntry,
+    read_excluded,
+    read_sources,
+    write_sources,
+)
 from dataset.video_codecs import CODECS, Codec
 from recorder.reader import episode_files, read_episode
 
@@ -41,6 +50,8 @@ class ExportReport:
     skipped: list[str] = field(default_factory=list)
     """One line per file left out, with the reason."""
     frames: int = 0
+    excluded: list[ExcludedEntry] = field(default_factory=list)
+    """The recordings the curation left out, with why (also in the provenance)."""
 
 
 @dataclass(frozen=True)
@@ -111,6 +122,7 @@ def export(
     progress: bool = True,
     quiet: bool = False,
     workers: int | None = 1,
+    curation: Curation | None = None,
 ) -> ExportReport:
     """Convert recordings into ``root`` (created or appended to); see the module doc. Appending
     keeps the dataset's state layout: ``state_with_force`` must match it. Every check runs
@@ -118,7 +130,8 @@ def export(
     ``quiet`` logs only unreadable files and leftovers removed, and silences the libraries
     (:mod:`dataset.library_noise`). ``workers`` > 1 writes a new dataset in that many parts
     side by side (:mod:`dataset.export_parts`; None: one per core this process may use); an
-    append is written in one."""
+    append is written in one. ``curation`` leaves recordings out (:mod:`dataset.quality.curation`);
+    one that keeps none is refused before anything is written."""
     if codec not in CODECS:
         raise ConfigError(f"unknown codec {codec!r}; known: {', '.join(CODECS)}")
     root = Path(root)
@@ -146,8 +159,20 @@ def export(
         require_columns(root, features, disturbed, shared)
     if not chosen and not (existing and files):
         raise _nothing_to_export(inputs, skips)
+    if curation is not None and curation.active and chosen:
+        chosen, report.excluded = curate(chosen, files, curation)
+        if not chosen:
+            raise VtbError(
+                f"the curation keeps none of the {len(report.excluded)} episodes to export "
+                f"({report.excluded[0].episode_id}: {report.excluded[0].reason})"
+            )
+        disturbed &= set(chosen)
+        shared &= set(chosen)
     for entry in skips:
         skip(entry.line, entry.unreadable)
+    for left in report.excluded:
+        if not quiet:
+            log(f"exclude {left.episode_id}: {left.reason}")
     if not chosen:
         if not quiet:
             log(f"{root}: nothing new to add ({len(existing)} episodes already there)")
@@ -229,7 +254,10 @@ def _write(
                 ds = create_dataset(tmp, repo_id, codec, layout)
             add_episodes(ds, chosen, layout, skip, len(existing), added)
             ds.finalize()
-        write_sources(tmp, entries, root)
+        added_ids = {e.episode_id for e in entries}
+        excluded = [e for e in read_excluded(root) if e.episode_id not in added_ids]
+        excluded += report.excluded
+        write_sources(tmp, entries, root, excluded)
         if root.exists():
             old = work_folder(root, REPLACED)
             root.rename(old)

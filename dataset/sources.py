@@ -5,6 +5,9 @@ tools keep (they renumber episodes and drop extra files in ``meta/``). ``meta/vt
 adds what the column does not hold (the file, completeness, success) for the episodes the last
 ``vtb export`` wrote; LeRobot ignores it. Exports older than the column are read from it alone.
 
+The listing also keeps, under ``excluded``, the recordings a curated export left out
+(``vtb export --where/--exclude``) and why, across appends.
+
 The listing stores each file relative to the dataset root (``{"paths": "root", "episodes":
 [...]}``), so a command run from any folder, or a root moved with its recordings, finds them;
 a listing from before (a bare list) holds them as given to the export and is read as such.
@@ -36,6 +39,16 @@ class SourceEntry:
     left."""
     complete: bool | None
     success_strict: bool | None
+
+
+@dataclass(frozen=True)
+class ExcludedEntry:
+    """A recording a curated export left out."""
+
+    episode_id: str
+    file: str
+    reason: str
+    """In words: the filter it failed, with the values it read, or the exclusion list."""
 
 
 def recording_ids(root: Path) -> dict[int, str] | None:
@@ -102,13 +115,37 @@ def read_sources(root: Path) -> list[SourceEntry]:
     return out
 
 
-def write_sources(root: Path, entries: list[SourceEntry], final: Path | None = None) -> None:
+def read_excluded(root: Path) -> list[ExcludedEntry]:
+    """The recordings curated exports into ``root`` left out; [] when none or no listing."""
+    path = root / SOURCES_FILE
+    if not path.exists():
+        return []
+    try:
+        data = json.loads(path.read_text())
+        rows = data.get("excluded", []) if isinstance(data, dict) else []
+        entries = [ExcludedEntry(**row) for row in rows]
+    except (ValueError, TypeError, AttributeError) as exc:
+        raise InputFileError(path, f"unreadable ({exc})") from None
+    base = root.resolve()
+    return [replace(e, file=os.path.normpath(base / e.file)) if e.file else e for e in entries]
+
+
+def write_sources(
+    root: Path,
+    entries: list[SourceEntry],
+    final: Path | None = None,
+    excluded: list[ExcludedEntry] | tuple[ExcludedEntry, ...] = (),
+) -> None:
     """Write the listing into ``root``, each file relative to ``final`` (where the dataset
-    will live, when it is built elsewhere first; default ``root``)."""
+    will live, when it is built elsewhere first; default ``root``); ``excluded``: the
+    recordings curation left out."""
     base = (final or root).resolve()
-    rows = [
-        asdict(replace(e, file=os.path.relpath(Path(e.file).resolve(), base)) if e.file else e)
-        for e in entries
-    ]
+
+    def relative(e):
+        return replace(e, file=os.path.relpath(Path(e.file).resolve(), base)) if e.file else e
+
+    rows = [asdict(relative(e)) for e in entries]
     data = {"paths": RELATIVE_TO_ROOT, "episodes": rows}
+    if excluded:
+        data["excluded"] = [asdict(relative(e)) for e in excluded]
     (root / SOURCES_FILE).write_text(json.dumps(data, indent=1))

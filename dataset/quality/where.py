@@ -195,6 +195,18 @@ def _truth(value: object) -> bool:
     return bool(value) if value is not None else False
 
 
+def names_in(node: Node) -> list[str]:
+    """The metric names ``node`` reads, in order of appearance, once each."""
+    match node:
+        case Name(name):
+            return [name]
+        case Not(operand):
+            return names_in(operand)
+        case Bool(_, left, right) | Compare(_, left, right):
+            return list(dict.fromkeys(names_in(left) + names_in(right)))
+    return []
+
+
 def matches(node: Node, row: Mapping[str, object]) -> bool:
     """Whether the episode ``row`` (every name of :data:`NAMES`) satisfies the expression."""
     return _truth(_value(node, row))
