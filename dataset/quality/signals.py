@@ -81,5 +81,7 @@ class EpisodeSignals:
 
     @property
     def dt(self) -> float:
-        """s, the sample period."""
-        return float(np.median(np.diff(self.time))) if len(self.time) > 1 else 1.0 / 30.0
+        """s, the mean sample period (recorded stamps are rounded to the millisecond)."""
+        if len(self.time) < 2:
+            return 1.0 / 30.0
+        return float(self.time[-1] - self.time[0]) / (len(self.time) - 1)
