@@ -88,7 +88,9 @@ def card_html(card: Card) -> str:
         else '<div class="noimg">no image</div>'
     )
     link = (
-        f'<a href="{html.escape(card.rrd)}">{html.escape(card.rrd)}</a>' if card.rrd else "no .rrd"
+        f'<a href="{html.escape(card.rrd)}">{html.escape(card.rrd)}</a>, open it with:'
+        if card.rrd
+        else "open in Rerun:"
     )
     return (
         f'<article class="card" data-episode="{_attr(m.episode_id)}" '
