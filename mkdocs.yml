@@ -35,6 +35,7 @@ nav:
   - The recording format: recording.md
   - Datasets and residual targets: datasets.md
   - Viewing episodes: viewing.md
+  - 'The dataset studio: inspect, gallery, curation': inspect.md
   - The adapter: adapter.md
   - The study:
       - Protocol, tables and reading: study.md
