@@ -4,6 +4,7 @@ the folder rules."""
 
 import functools
 import http.server
+import shutil
 import threading
 from pathlib import Path
 
@@ -103,3 +104,17 @@ def test_the_gallery_replaces_only_a_gallery(recordings, gallery, tmp_path, caps
         [empty],
         [tmp_path / "g2", tmp_path / "g2.partial"],
     )
+
+
+def test_a_gallery_of_an_export_and_one_with_rrd_files(exported, recordings, tmp_path) -> None:
+    report = build_gallery([exported], tmp_path / "ds")
+    assert (report.cards, report.thumbnails, report.rrd_files) == (2, 2, 0)
+    page = (tmp_path / "ds" / "index.html").read_text()
+    assert f"vtb view --dataset {exported} --episode 1" in page
+    one = tmp_path / "one"
+    one.mkdir()
+    shutil.copy(recordings / "pump_bottle_000003.mcap", one)
+    report = build_gallery([one], tmp_path / "rrd", rrd=True)
+    assert report.rrd_files == 1
+    assert (tmp_path / "rrd" / "rrd" / "pump_bottle_000003.rrd").stat().st_size > 0
+    assert 'href="rrd/pump_bottle_000003.rrd"' in (tmp_path / "rrd" / "index.html").read_text()
