@@ -8,6 +8,7 @@ import shutil
 import threading
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from dataset.quality.inspection import inspect_data
@@ -118,3 +119,36 @@ def test_a_gallery_of_an_export_and_one_with_rrd_files(exported, recordings, tmp
     assert report.rrd_files == 1
     assert (tmp_path / "rrd" / "rrd" / "pump_bottle_000003.rrd").stat().st_size > 0
     assert 'href="rrd/pump_bottle_000003.rrd"' in (tmp_path / "rrd" / "index.html").read_text()
+
+
+@needs_chromium
+def test_a_thousand_cards_load_their_thumbnails_lazily(tmp_path) -> None:
+    from dataset.quality.inspection import inspect_signals
+    from tests.dataset.quality.synthetic import press
+    from viewer.gallery.page import ASSETS, Card, page_html
+    from viewer.gallery.sparkline import sparkline
+    from viewer.gallery.thumbnails import small_jpeg
+
+    signals = [
+        press(duration=4.0, contact=(1.0, 3.0), peak=20.0 + i % 50, episode_id=f"ep_{i:04d}")
+        for i in range(1000)
+    ]
+    inspection = inspect_signals(signals)
+    (tmp_path / ASSETS).mkdir()
+    cards = []
+    for i, e in enumerate(inspection.episodes):
+        name = f"{ASSETS}/{i}.jpg"
+        (tmp_path / name).write_bytes(small_jpeg(np.full((48, 64, 3), i % 255, np.uint8)))
+        spark = sparkline(signals[i].push, "z force")
+        cards.append(Card(e, name, spark, spark, None, "uv run vtb view X"))
+    (tmp_path / "index.html").write_text(page_html("1000 cards", cards, ""))
+    with Browser() as browser:
+        browser.open((tmp_path / "index.html").as_uri())
+        assert browser.evaluate("document.querySelectorAll('.card').length") == 1000
+        loaded = browser.evaluate(
+            "Array.from(document.images).filter(i => i.complete && i.naturalWidth > 0).length"
+        )
+        assert 0 < loaded < 200  # only the cards near the viewport fetched theirs
+        shown = browser.evaluate(FILTER % ("peak_force", "68.5"))
+        assert len(shown) == 20  # peaks 69 N each twentieth episode
+        assert browser.errors == []
