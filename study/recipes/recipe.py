@@ -43,10 +43,10 @@ class DemoRecipe:
 
     @property
     def name(self) -> str:
-        """``demos-50``, ``disturb-approach0.0075+press0.3-50``, ``demos-50-seed3000``: the
-        recipe in tables."""
-        kind = self.kind.removesuffix(self._seed_suffix)
-        return f"{'demos' if not self.disturb else kind}-{self.demos}{self._seed_suffix}"
+        """``demos-50``, ``disturb-approach0.0075+press0.3-50``, ``demos-seed3000-50``: the
+        recipe in tables (family, then count)."""
+        family = self.kind if self.disturb else "demos" + self._seed_suffix
+        return f"{family}-{self.demos}"
 
     @staticmethod
     def parse(demos: int, disturb: str | None, demo_seed: int = DEMO_SEED) -> DemoRecipe:
