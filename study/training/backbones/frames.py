@@ -4,7 +4,7 @@ A policy that reads images (SmolVLA) would otherwise decode two video frames per
 step; here each episode's frames are decoded in one pass (lerobot's ``decode_video_frames``,
 PyAV) and resized with the policy's own ``resize_with_pad``, so a training frame is what the
 policy makes of a camera image at inference. uint8, (frames, 3, size, size): 50
-demonstrations of 224x224 at 30 Hz take about 25 MB per camera at 64 px.
+demonstrations of 224x224 at 30 Hz (17,000 frames) take 52 MB per camera at 32 px.
 """
 
 from __future__ import annotations

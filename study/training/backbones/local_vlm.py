@@ -32,8 +32,9 @@ BASIC_TOKENS = ["<pad>", "<unk>", "<bos>", "<eos>", "<|im_start|>"]
 class VlmSize:
     """The reduced SmolVLM: a ViT over ``image`` px frames and a small llama text model."""
 
-    image: int = 64
-    """px, square; SmolVLA pads each camera's frame to it."""
+    image: int = 32
+    """px, square; SmolVLA pads each camera's frame to it. 64 px trains at 1.05 steps/s on
+    one thread here against 5.0 at 32 px (batch 64; ``docs/backbones.md``)."""
     patch: int = 8
     vision_width: int = 64
     vision_layers: int = 2

@@ -33,7 +33,7 @@ if TYPE_CHECKING:
 
 class SmolVLAPolicy(BackbonePolicy):
     name = "smolvla"
-    about = "lerobot SmolVLA from scratch: a reduced SmolVLM (64 px frames) and flow matching"
+    about = "lerobot SmolVLA from scratch: a reduced SmolVLM (32 px frames) and flow matching"
     default_steps = 6000
 
     def inputs(self, features: dict[str, PolicyFeature]) -> tuple[str, ...]:
