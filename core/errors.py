@@ -36,6 +36,11 @@ class DuplicateNameError(VtbError):
     """A registry was asked to register a name twice."""
 
 
+class PluginError(VtbError):
+    """A task from an installed package or a ``module:Class`` that cannot be loaded or does
+    not meet the task interface; the message names the task and what is wrong."""
+
+
 class ConfigError(VtbError, ValueError):
     """A configuration value is out of its allowed range or has the wrong shape."""
 

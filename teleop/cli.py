@@ -1,4 +1,5 @@
-"""Command-line subcommands of the teleop package: ``vtb tasks`` and ``vtb teleop``."""
+"""Command-line subcommands of the teleop package: ``vtb tasks`` (:mod:`teleop.tasks.cli`) and
+``vtb teleop``."""
 
 from __future__ import annotations
 
@@ -8,6 +9,7 @@ from typing import TYPE_CHECKING
 
 from core.errors import ConfigError, require_seed
 from teleop.config import CameraConfig, TeleopConfig
+from teleop.tasks import cli as tasks_cli
 from teleop.tasks.registry import DEFAULT_TASK, TASKS
 
 if TYPE_CHECKING:
@@ -36,12 +38,6 @@ def describe(result: EpisodeResult) -> str:
         f"loose={'yes' if result.success_loose else 'no'} duration={result.duration:.2f} s "
         f"peak_force={result.peak_force:.1f} N{reflex}"
     )
-
-
-def _cmd_tasks(args: argparse.Namespace) -> int:
-    for name in TASKS.names():
-        print(f"{name}: {TASKS.create(name).instruction}")
-    return 0
 
 
 def _cmd_teleop(args: argparse.Namespace) -> int:
@@ -74,8 +70,7 @@ def _cmd_teleop(args: argparse.Namespace) -> int:
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add this package's subcommands to the ``vtb`` parser."""
-    p = sub.add_parser("tasks", help="list the registered tasks")
-    p.set_defaults(func=_cmd_tasks)
+    tasks_cli.register(sub)
     p = sub.add_parser(
         "teleop",
         help="run scripted bilateral teleoperation episodes headless and report success",

@@ -52,11 +52,25 @@ class TaskMonitor(ABC):
 
 
 class Task(ABC):
-    """A registered task. Subclasses set the class attributes and implement four methods."""
+    """A registered task. Subclasses set the class attributes and implement four methods.
+
+    ``vtb tasks check`` (:mod:`teleop.tasks.check`) tests a task against this contract; the
+    guide is ``docs/your-own-task.md``."""
 
     name: ClassVar[str]
+    """The registered name: letters, digits and ``_ . + -``; it goes into file names."""
     instruction: ClassVar[str]
+    """The language instruction a policy is given."""
     tool: ClassVar[ToolSpec]
+    """The tool held in the closed hand; its tip is the tool point, the frame of every pose."""
+    cue_monotone: ClassVar[bool] = False
+    """The monitor's ``phase_cue`` never falls within an episode (a cleaned area); the check
+    holds the task to it when True."""
+    hidden_defeats_replay: ClassVar[bool] = True
+    """The hidden variation makes an open-loop replay of one seed's leader trajectory succeed
+    clearly less often on other seeds than the operator. A task that tests regulation and
+    positioning rather than hidden force sets False, and the check reports that property as
+    not claimed instead of failing it."""
 
     @abstractmethod
     def sample(self, rng: np.random.Generator) -> TaskVariation:

@@ -81,6 +81,8 @@ class BoardMonitor(TaskMonitor):
 class CleanWhiteboard(Task):
     name = "clean_whiteboard"
     instruction = "wipe the marker off the whiteboard with the eraser"
+    cue_monotone = True  # cleaned cells stay clean
+    hidden_defeats_replay = False  # a replay wipes 10/10 (docs/teleoperation.md)
     tool = ToolSpec(
         name="eraser",
         length=ERASER_PAD,

@@ -55,6 +55,7 @@ class FlipRockerSwitch(Task):
     name = "flip_rocker_switch"
     instruction = "flip the rocker switch on"
     tool = ToolSpec()
+    hidden_defeats_replay = False  # a replay flips it 10/10 (docs/teleoperation.md)
 
     def sample(self, rng: np.random.Generator) -> TaskVariation:
         return TaskVariation(
