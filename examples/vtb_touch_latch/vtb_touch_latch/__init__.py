@@ -1,0 +1,1 @@
+"""The touch-latch box: a worked example of a task built only through ``teleop.tasks.api``."""
