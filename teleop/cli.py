@@ -1,4 +1,4 @@
-"""Command-line subcommands of the teleop package: ``vtb tasks`` (:mod:`teleop.tasks.cli`) and
+"""Command-line subcommands of the teleop package: ``vtb tasks`` (:mod:`teleop.taskdev.cli`) and
 ``vtb teleop``."""
 
 from __future__ import annotations
@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING
 
 from core.errors import ConfigError, require_seed
 from teleop.config import CameraConfig, TeleopConfig
-from teleop.tasks import cli as tasks_cli
+from teleop.taskdev import cli as tasks_cli
 from teleop.tasks.registry import DEFAULT_TASK, TASKS
 
 if TYPE_CHECKING:

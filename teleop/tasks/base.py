@@ -54,7 +54,7 @@ class TaskMonitor(ABC):
 class Task(ABC):
     """A registered task. Subclasses set the class attributes and implement four methods.
 
-    ``vtb tasks check`` (:mod:`teleop.tasks.check`) tests a task against this contract; the
+    ``vtb tasks check`` (:mod:`teleop.taskdev.conformance`) tests a task against this contract; the
     guide is ``docs/your-own-task.md``."""
 
     name: ClassVar[str]

@@ -1,8 +1,10 @@
 """The touch-latch task passes the studio's conformance check and opens only after letting go."""
 
-from teleop.session import Episode
-from teleop.tasks.check import CheckConfig, check_task
 from vtb_touch_latch.task import POP, TouchLatchBox
+
+from teleop.session import Episode
+from teleop.taskdev.check_report import CheckConfig
+from teleop.taskdev.conformance import check_task
 
 
 def test_the_task_passes_the_conformance_check() -> None:

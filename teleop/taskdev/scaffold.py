@@ -1,6 +1,6 @@
 """``vtb tasks new``: write a small installable package holding a new task.
 
-The files are the templates in ``teleop/tasks/template/`` (package data), filled in with
+The files are the templates in ``teleop/taskdev/template/`` (package data), filled in with
 :class:`string.Template`: the task module with the four methods, a test that runs the
 conformance check, a README and a ``pyproject.toml`` declaring the ``vtb.tasks`` entry point.
 """
@@ -72,7 +72,7 @@ def write_task_package(name: str, out: Path, taken: list[str]) -> list[Path]:
         "class_name": new.class_name,
         "title": new.title,
     }
-    templates = files("teleop.tasks") / "template"
+    templates = files("teleop.taskdev") / "template"
     building = partial_path(out)
     if building.exists():
         shutil.rmtree(building)

@@ -11,8 +11,8 @@ import math
 from collections.abc import Callable
 
 from teleop.config import TeleopConfig
-from teleop.tasks.check.report import CheckConfig, CheckReport, Finding, Property, Verdict
-from teleop.tasks.check.runs import (
+from teleop.taskdev.check_report import CheckConfig, CheckReport, Finding, Property, Verdict
+from teleop.taskdev.check_runs import (
     OperatorRun,
     SameVisible,
     TaskFactory,

@@ -9,7 +9,7 @@ from enum import StrEnum
 from pathlib import Path
 
 from core.errors import ConfigError, PluginError
-from teleop.tasks.check.report import CheckConfig
+from teleop.taskdev.check_report import CheckConfig
 from teleop.tasks.registry import TASKS
 
 # The check's episodes (MuJoCo, the numba kernels) load inside the command: the parser does not.
@@ -47,7 +47,7 @@ def _list(args: argparse.Namespace) -> int:
 
 
 def _new(args: argparse.Namespace) -> int:
-    from teleop.tasks.scaffold import NewTask, write_task_package
+    from teleop.taskdev.scaffold import NewTask, write_task_package
 
     if args.name is None or args.out is None:
         raise ConfigError("vtb tasks new needs a NAME and --out DIR (the package's new folder)")
@@ -67,7 +67,7 @@ def _check(args: argparse.Namespace) -> int:
     names = [TASKS.require(args.name)] if args.name is not None else TASKS.names()
     for name in names:
         TASKS.create(name)  # every task loads before any episode runs
-    from teleop.tasks.check.conformance import check_task
+    from teleop.taskdev.conformance import check_task
 
     failed = []
     for name in names:
@@ -109,10 +109,18 @@ def register(sub: argparse._SubParsersAction) -> None:
         ),
     )
     p.add_argument(
-        "action", nargs="?", default=Action.LIST.value, choices=[a.value for a in Action]
+        "action",
+        nargs="?",
+        default=Action.LIST.value,
+        choices=[a.value for a in Action],
+        metavar="ACTION",
+        help="list (the default), new or check",
     )
     p.add_argument(
-        "name", nargs="?", help="new: the new task's name; check: a task or package.module:Class"
+        "name",
+        nargs="?",
+        metavar="NAME",
+        help="new: the new task's name; check: a task or package.module:Class (default: all)",
     )
     p.add_argument("--out", help="new: the package's folder (must not exist)")
     p.add_argument(
