@@ -14,6 +14,7 @@ from __future__ import annotations
 import re
 
 from study.analysis.stats import mcnemar_exact, wilson_interval
+from study.analysis.task_columns import task_columns
 
 BASELINE_RECIPE = "demos-50"
 """What every recipe is paired against: the study's 50 plain demonstrations."""
@@ -71,7 +72,7 @@ def _paired(entry: dict, base: dict | None) -> str:
 def render_recipes(entries: list[dict], baseline: str = BASELINE_RECIPE) -> str:
     """Markdown tables of the entries that name a ``recipe``."""
     rows = [e for e in entries if e.get("recipe")]
-    tasks = [t for t in TASK_ORDER if any(e["task"] == t for e in rows)]
+    tasks = task_columns((e["task"] for e in rows), TASK_ORDER)
     recipes = sorted({e["recipe"] for e in rows}, key=lambda r: recipe_order(r, baseline))
     methods = sorted({e["method"] for e in rows})
     by = {(e["recipe"], e["method"], e["task"]): e for e in rows}

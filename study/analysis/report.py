@@ -12,6 +12,7 @@ from core.run.atomic_file import write_text_atomic
 from study.analysis.recipe_table import render_recipes
 from study.analysis.result_loader import load_result_entries
 from study.analysis.stats import mcnemar_exact, wilson_interval
+from study.analysis.task_columns import task_columns
 
 TASK_ORDER = ["pump_bottle", "clean_whiteboard", "insert_plug", "flip_rocker_switch"]
 BASELINE = "backbone"
@@ -34,7 +35,7 @@ def _cell(k: int, n: int) -> str:
 
 
 def _table(entries: list[dict], counts: Counts, title: str) -> list[str]:
-    tasks = [t for t in TASK_ORDER if any(e["task"] == t for e in entries)]
+    tasks = task_columns((e["task"] for e in entries), TASK_ORDER)
     methods = list(dict.fromkeys(e["method"] for e in entries))
     cells = {(e["method"], e["task"]): e for e in entries}
     lines = [
@@ -70,7 +71,8 @@ def _paired_table(entries: list[dict], reference: str = BASELINE) -> list[str]:
     title = f"### Paired against {reference}: exact McNemar test on shared seeds"
     base = {e["task"]: e for e in entries if e["method"] == reference}
     pairs = [e for e in entries if e["method"] != reference and e["task"] in base]
-    pairs.sort(key=lambda e: TASK_ORDER.index(e["task"]))
+    columns = task_columns((e["task"] for e in pairs), TASK_ORDER)
+    pairs.sort(key=lambda e: columns.index(e["task"]))
     if not pairs:
         return [title, "", f"No method shares a task with one named {reference!r}.", ""]
     lines = [

@@ -19,6 +19,7 @@ from core.errors import ConfigError, OutputExistsError  # noqa: E402
 from core.partial import partial_path  # noqa: E402
 from study.analysis.recipe_table import PLAIN, TASK_ORDER, family_and_count  # noqa: E402
 from study.analysis.stats import wilson_interval  # noqa: E402
+from study.analysis.task_columns import task_columns  # noqa: E402
 
 SUFFIXES = (".png", ".svg", ".pdf")
 DODGE = 0.04
@@ -58,7 +59,7 @@ def plot_scaling(entries: list[dict], out: Path) -> Path:
     require_scaling(entries, out)
     cells = _cells(entries)
     counts = sorted({n for _, (family, n) in cells if family == PLAIN})
-    tasks = [t for t in TASK_ORDER if any(e["task"] == t for e, _ in cells)]
+    tasks = task_columns((e["task"] for e, _ in cells), TASK_ORDER)
     methods = sorted({e["method"] for e, _ in cells})
     fig, axes = plt.subplots(1, len(tasks), figsize=(4.2 * len(tasks), 4.4), squeeze=False)
     for ax, task in zip(axes[0], tasks, strict=True):
