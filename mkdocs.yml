@@ -32,6 +32,7 @@ nav:
   - Home: index.md
   - Quickstart: quickstart.md
   - Teleoperation and the tasks: teleoperation.md
+  - Your own task: your-own-task.md
   - The recording format: recording.md
   - Datasets and residual targets: datasets.md
   - Viewing episodes: viewing.md
