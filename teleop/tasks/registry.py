@@ -14,6 +14,7 @@ creating it raises the one-line :class:`PluginError`.
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from enum import StrEnum
@@ -27,6 +28,10 @@ if TYPE_CHECKING:
 
 ENTRY_POINT_GROUP = "vtb.tasks"
 """The entry-point group an installed package declares its tasks in."""
+REFERENCES_ENV = "VTB_TASK_REFERENCES"
+"""``NAME=package.module:Class`` pairs, ``;``-separated: tasks loaded by reference. Loading a
+reference adds its pair here, so the worker processes a command starts (which inherit the
+environment) find the task by the name its recordings carry."""
 
 _BUILTINS = (
     ("pump_bottle", "PumpBottle"),
@@ -97,7 +102,17 @@ class TaskRegistry:
                     TaskSource(Origin.BUILTIN, target), _loader(name, target, "")
                 )
             self._add_plugins()
+            self._add_references()
         return self._entries
+
+    def _add_references(self) -> None:
+        assert self._entries is not None
+        for pair in filter(None, os.environ.get(REFERENCES_ENV, "").split(";")):
+            name, _, target = pair.partition("=")
+            if name and target and name not in self._entries:
+                self._entries[name] = _Entry(
+                    TaskSource(Origin.REFERENCE, target), _loader(name, target, "")
+                )
 
     def _add_plugins(self) -> None:
         assert self._entries is not None
@@ -217,10 +232,13 @@ def _create_reference(reference: str, registry: TaskRegistry) -> Task:
                 f"{other.describe()}"
             )
     else:
-        # Its recordings carry the name: later lookups in this process find the same class.
+        # Its recordings carry the name: later lookups here and in the worker processes this
+        # one starts find the same class.
         entries[cls.name] = _Entry(
             TaskSource(Origin.REFERENCE, reference), lambda: instantiate(cls, repr(reference))
         )
+        known = os.environ.get(REFERENCES_ENV, "")
+        os.environ[REFERENCES_ENV] = ";".join(filter(None, (known, f"{cls.name}={reference}")))
     return instantiate(cls, repr(reference))
 
 

@@ -3,22 +3,35 @@ task and what is wrong, with a non-zero exit."""
 
 from __future__ import annotations
 
+import subprocess
+import sys
+from pathlib import Path
+
 import pytest
 
 from core.errors import PluginError
-from teleop.tasks.registry import TASKS, Origin
+from teleop.tasks.registry import TASKS, Origin, TaskRegistry
 from vtb.cli import main
 
 FAKES = "tests.teleop.plugins.fakes"
+ROOT = Path(__file__).resolve().parents[3]
 
 
 def test_a_reference_loads_the_class_and_its_name_then_resolves() -> None:
-    task = TASKS.create(f"{FAKES}:WeakOperator")
+    tasks = TaskRegistry()  # not the shared one: the alias below would outlive the test
+    task = tasks.create(f"{FAKES}:WeakOperator")
     assert task.name == "weak_operator"
-    assert TASKS.source(f"{FAKES}:WeakOperator").origin is Origin.REFERENCE
+    assert tasks.source(f"{FAKES}:WeakOperator").origin is Origin.REFERENCE
     # its recordings carry the name: in this process the name finds the same class
-    assert type(TASKS.create("weak_operator")) is type(task)
-    assert TASKS.require(f"{FAKES}:WeakOperator") == f"{FAKES}:WeakOperator"
+    assert type(tasks.create("weak_operator")) is type(task)
+    assert tasks.require(f"{FAKES}:WeakOperator") == f"{FAKES}:WeakOperator"
+    # and in a worker process this one starts (it inherits the environment)
+    probe = "from teleop.tasks.registry import TASKS; print(TASKS.create('weak_operator').name)"
+    worker = subprocess.run(
+        [sys.executable, "-c", probe], capture_output=True, text=True, cwd=ROOT, check=True
+    )
+    assert worker.stdout.strip() == "weak_operator"
+    assert "weak_operator" not in TASKS  # the shared registry is untouched
 
 
 @pytest.mark.parametrize(
@@ -36,7 +49,7 @@ def test_a_reference_loads_the_class_and_its_name_then_resolves() -> None:
 )
 def test_a_bad_reference_is_one_line_naming_it(reference: str, expected: str) -> None:
     with pytest.raises(PluginError) as info:
-        TASKS.create(reference)
+        TaskRegistry().create(reference)
     message = str(info.value)
     assert expected in message and "\n" not in message
     assert reference.split(":")[-1] in message
@@ -51,5 +64,5 @@ def test_the_command_line_refuses_a_bad_reference_before_any_episode(capsys) -> 
 
 
 def test_a_built_in_is_also_reachable_by_its_reference() -> None:
-    assert TASKS.create("teleop.tasks.pump_bottle:PumpBottle").name == "pump_bottle"
+    assert TaskRegistry().create("teleop.tasks.pump_bottle:PumpBottle").name == "pump_bottle"
     assert TASKS.source("pump_bottle").origin is Origin.BUILTIN
