@@ -14,6 +14,7 @@ creating it raises the one-line :class:`PluginError`.
 
 from __future__ import annotations
 
+import importlib
 import os
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
@@ -102,17 +103,18 @@ class TaskRegistry:
                     TaskSource(Origin.BUILTIN, target), _loader(name, target, "")
                 )
             self._add_plugins()
-            self._add_references()
         return self._entries
 
-    def _add_references(self) -> None:
-        assert self._entries is not None
-        for pair in filter(None, os.environ.get(REFERENCES_ENV, "").split(";")):
-            name, _, target = pair.partition("=")
-            if name and target and name not in self._entries:
-                self._entries[name] = _Entry(
-                    TaskSource(Origin.REFERENCE, target), _loader(name, target, "")
-                )
+    def _all(self) -> dict[str, _Entry]:
+        """The registered entries, and the references named in the environment now (read at
+        every lookup: the variable is this process's, and its children's, to change)."""
+        built = self._built()
+        found = {
+            name: _Entry(TaskSource(Origin.REFERENCE, target), _reference_loader(name, target))
+            for name, target in _environment_references().items()
+            if name not in built
+        }
+        return {**found, **built}
 
     def _add_plugins(self) -> None:
         assert self._entries is not None
@@ -148,7 +150,7 @@ class TaskRegistry:
         return self._entry(name).source
 
     def _entry(self, name: str) -> _Entry:
-        entries = self._built()
+        entries = self._all()
         try:
             return entries[name]
         except KeyError:
@@ -176,10 +178,10 @@ class TaskRegistry:
         return name
 
     def names(self) -> list[str]:
-        return sorted(self._built())
+        return sorted(self._all())
 
     def __contains__(self, name: object) -> bool:
-        return isinstance(name, str) and name in self._built()
+        return isinstance(name, str) and name in self._all()
 
     def __iter__(self) -> Iterator[str]:
         return iter(self.names())
@@ -198,8 +200,6 @@ def _loader(name: str, target: str, package: str) -> Callable[[], Task]:
         where = f"{name!r} of {package} ({target})" if package else f"{name!r} ({target})"
         module, _, attr = target.partition(":")
         try:
-            import importlib
-
             obj = getattr(importlib.import_module(module), attr)
         except Exception as exc:  # a plugin's own bug: any exception, said in one line
             raise PluginError(f"task {where}: loading failed: {describe_error(exc)}") from exc
@@ -211,6 +211,22 @@ def _loader(name: str, target: str, package: str) -> Callable[[], Task]:
     return create
 
 
+def _reference_loader(name: str, target: str) -> Callable[[], Task]:
+    """A factory for a reference the environment names: its class must carry ``name``."""
+
+    def create() -> Task:
+        from teleop.tasks.interface import instantiate, load_reference, require_task_class
+
+        cls = require_task_class(load_reference(target), repr(target))
+        if cls.name != name:
+            raise PluginError(
+                f"task {name!r} ({REFERENCES_ENV}: {target}): the class is named {cls.name!r}"
+            )
+        return instantiate(cls, repr(target))
+
+    return create
+
+
 def _refuse(message: str) -> Callable[[], Task]:
     def create() -> Task:
         raise PluginError(message)
@@ -218,12 +234,17 @@ def _refuse(message: str) -> Callable[[], Task]:
     return create
 
 
+def _environment_references() -> dict[str, str]:
+    pairs = (p.partition("=") for p in os.environ.get(REFERENCES_ENV, "").split(";"))
+    return {name: target for name, _, target in pairs if name and target}
+
+
 def _create_reference(reference: str, registry: TaskRegistry) -> Task:
     """Load ``module:Class``; its name must not be another registered task's."""
     from teleop.tasks.interface import instantiate, load_reference, require_task_class
 
     cls = require_task_class(load_reference(reference), repr(reference))
-    entries = registry._built()
+    entries = registry._all()
     if cls.name in entries:
         other = entries[cls.name].source
         if other.target != reference:
@@ -233,10 +254,7 @@ def _create_reference(reference: str, registry: TaskRegistry) -> Task:
             )
     else:
         # Its recordings carry the name: later lookups here and in the worker processes this
-        # one starts find the same class.
-        entries[cls.name] = _Entry(
-            TaskSource(Origin.REFERENCE, reference), lambda: instantiate(cls, repr(reference))
-        )
+        # one starts (they inherit the environment) find the same class.
         known = os.environ.get(REFERENCES_ENV, "")
         os.environ[REFERENCES_ENV] = ";".join(filter(None, (known, f"{cls.name}={reference}")))
     return instantiate(cls, repr(reference))

@@ -10,15 +10,15 @@ from pathlib import Path
 import pytest
 
 from core.errors import PluginError
-from teleop.tasks.registry import TASKS, Origin, TaskRegistry
+from teleop.tasks.registry import REFERENCES_ENV, TASKS, Origin, TaskRegistry
 from vtb.cli import main
 
 FAKES = "tests.teleop.plugins.fakes"
 ROOT = Path(__file__).resolve().parents[3]
 
 
-def test_a_reference_loads_the_class_and_its_name_then_resolves() -> None:
-    tasks = TaskRegistry()  # not the shared one: the alias below would outlive the test
+def test_a_reference_loads_the_class_and_its_name_then_resolves(monkeypatch) -> None:
+    tasks = TaskRegistry()
     task = tasks.create(f"{FAKES}:WeakOperator")
     assert task.name == "weak_operator"
     assert tasks.source(f"{FAKES}:WeakOperator").origin is Origin.REFERENCE
@@ -31,7 +31,9 @@ def test_a_reference_loads_the_class_and_its_name_then_resolves() -> None:
         [sys.executable, "-c", probe], capture_output=True, text=True, cwd=ROOT, check=True
     )
     assert worker.stdout.strip() == "weak_operator"
-    assert "weak_operator" not in TASKS  # the shared registry is untouched
+    assert "weak_operator" in TASKS  # the environment names it to every registry
+    monkeypatch.setenv(REFERENCES_ENV, "")
+    assert "weak_operator" not in TASKS
 
 
 @pytest.mark.parametrize(
@@ -66,3 +68,10 @@ def test_the_command_line_refuses_a_bad_reference_before_any_episode(capsys) -> 
 def test_a_built_in_is_also_reachable_by_its_reference() -> None:
     assert TaskRegistry().create("teleop.tasks.pump_bottle:PumpBottle").name == "pump_bottle"
     assert TASKS.source("pump_bottle").origin is Origin.BUILTIN
+
+
+def test_a_failed_check_names_the_property_and_the_seed_and_exits_1(capsys) -> None:
+    assert main(["tasks", "check", f"{FAKES}:WeakOperator", "--seeds", "1"]) == 1
+    captured = capsys.readouterr()
+    assert "FAIL operator-succeeds seed 200000: strict on 0/1 seeds (needs 1)" in captured.out
+    assert "1 task(s) failed the check" in captured.err
