@@ -75,6 +75,12 @@ def require_task_class(obj: object, where: str) -> type[Task]:
                 f"task {label}: class attribute {attr!r} must be a "
                 f"{kind.__name__}, got {type(value).__name__}"
             )
+    for attr in ("cue_monotone", "hidden_defeats_replay"):
+        if not isinstance(getattr(obj, attr), bool):
+            raise PluginError(
+                f"task {label}: class attribute {attr!r} must be True or False, "
+                f"got {getattr(obj, attr)!r}"
+            )
     if not PLAIN_NAME.fullmatch(obj.name):
         raise PluginError(
             f"task {label}: name {obj.name!r} is not a plain name (letters, "

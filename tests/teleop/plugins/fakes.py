@@ -80,3 +80,16 @@ class TakenName(PumpBottle):
 
 def not_a_task() -> None:
     """A function, not a Task class."""
+
+
+class NoInstruction(Task):
+    """The four methods (the pump's), no ``instruction``."""
+
+    name = "no_instruction"
+    tool = PumpBottle.tool
+    sample, build, monitor, plan = (
+        PumpBottle.sample,
+        PumpBottle.build,
+        PumpBottle.monitor,
+        PumpBottle.plan,
+    )

@@ -42,6 +42,7 @@ def test_a_reference_loads_the_class_and_its_name_then_resolves(monkeypatch) -> 
         (f"{FAKES}:not_a_task", "not a Task subclass (a function)"),
         (f"{FAKES}:NoPlan", "'no_plan' (" + f"'{FAKES}:NoPlan'): missing method(s) plan"),
         (f"{FAKES}:NoTool", "'no_tool' (" + f"'{FAKES}:NoTool'): class attribute 'tool' must"),
+        (f"{FAKES}:NoInstruction", "class attribute 'instruction' is missing"),
         (f"{FAKES}:TakenName", "'pump_bottle' (" + f"{FAKES}:TakenName): the name is already"),
         (f"{FAKES}:Missing", f"module {FAKES} has no 'Missing'"),
         ("tests.teleop.plugins.raising_plugin:Task", "RuntimeError: the plugin's own bug"),
