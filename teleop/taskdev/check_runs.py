@@ -124,7 +124,9 @@ def operator_run(
         return OperatorRun(seed, episode.result, tuple(progress), tuple(digests), tuple(commands))
 
 
-def replay_run(task: Task, seed: int, config: TeleopConfig, commands: tuple[JointCommand, ...]):
+def replay_run(
+    task: Task, seed: int, config: TeleopConfig, commands: tuple[JointCommand, ...]
+) -> EpisodeResult:
     """The recorded commands replayed open loop on ``seed``: the episode's result."""
     with Episode(
         task, seed, config, render=False, source_factory=lambda *_: Replay(commands)
