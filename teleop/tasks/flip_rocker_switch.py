@@ -56,6 +56,7 @@ class FlipRockerSwitch(Task):
     instruction = "flip the rocker switch on"
     tool = ToolSpec()
     required_force = "trigger_force"
+    hidden_defeats_replay = False  # a replay flips it 10/10 (docs/teleoperation.md)
 
     def sample(self, rng: np.random.Generator) -> TaskVariation:
         return TaskVariation(
