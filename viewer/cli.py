@@ -9,6 +9,7 @@ from pathlib import Path
 
 from core.errors import ConfigError, require_output
 from dataset.lerobot_root import require_dataset
+from viewer.display import require_display
 
 # Rerun, matplotlib, MCAP and the robot model load inside the commands: a refused path or flag
 # returns at once, and building the parser (``vtb --help``) imports none of them.
@@ -56,6 +57,8 @@ def _cmd_view(args: argparse.Namespace) -> int:
         require_output("--save", args.save)
     from recorder.reader import episode_files
 
+    if args.spawn:
+        require_display("--spawn", "--save OUT.rrd or --serve")
     files = episode_files(args.episodes, require=True)
     from viewer.completeness import incompleteness
     from viewer.view import ViewMode, default_mode, live_view, load_episodes, save_view

@@ -8,6 +8,7 @@ one sample at a time, plus the reflected force as a bar under the layout.
 from __future__ import annotations
 
 import socket
+import sys
 from dataclasses import dataclass
 from enum import StrEnum
 from pathlib import Path
@@ -20,6 +21,7 @@ import rerun.blueprint as rrb
 
 from teleop.devices.sink import EpisodeSink
 from viewer.blueprint import contact_blueprint
+from viewer.display import FLUSH_TIMEOUT_S
 from viewer.rerun_log import TIMELINE
 from viewer.view import APPLICATION_ID
 
@@ -84,6 +86,8 @@ class LiveView(EpisodeSink):
         self._source: HandDriveSource | None = None
         self._attempts: dict[str, int] = {}
         self._n = 0
+        self.lost = False
+        """The viewer stopped taking the stream; nothing more is sent."""
 
     @staticmethod
     def open(
@@ -119,6 +123,8 @@ class LiveView(EpisodeSink):
         )
 
     def sample(self, sample: Sample, inputs: list[TimedInput]) -> None:
+        if self.lost:
+            return
         rec, root = self.rec, self.root
         rec.set_time(TIMELINE, duration=sample.time)
         z_d = float(sample.pose_desired.position[2])
@@ -154,8 +160,26 @@ class LiveView(EpisodeSink):
             f"peak {result.peak_force:.1f} N"
         )
         self.rec.log(f"{self.root}/events", rr.TextLog(text, level="INFO" if keep else "WARN"))
-        self.rec.flush()
+        self._flush()
+
+    def _flush(self) -> None:
+        """Hand what was logged to the viewer, waiting at most ``FLUSH_TIMEOUT_S``; a viewer
+        that does not take it is said once and streamed to no more."""
+        if self.lost:
+            return
+        try:
+            self.rec.flush(timeout_sec=FLUSH_TIMEOUT_S)
+        except RuntimeError:  # rerun's "Flush timed out"
+            self.lost = True
+            self.rec.disconnect()
+            print(
+                f"live view: the viewer took nothing for {FLUSH_TIMEOUT_S:g} s; "
+                "the session goes on without it",
+                file=sys.stderr,
+                flush=True,
+            )
 
     def close(self) -> None:
-        self.rec.flush()
-        self.rec.disconnect()
+        self._flush()
+        if not self.lost:
+            self.rec.disconnect()

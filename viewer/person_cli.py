@@ -19,9 +19,12 @@ from core.errors import (
     require_positive,
     require_seed,
 )
+from core.flags import refuse_given
+from teleop.devices.input_records import InputFileKind, ends_episode
 from teleop.devices.keymap import key_map_text
 from teleop.devices.open_device import SPEC_HELP, DeviceKind, DeviceSpec
 from teleop.tasks.registry import TASKS
+from viewer.display import require_display
 
 if TYPE_CHECKING:
     from teleop.config import TeleopConfig
@@ -29,6 +32,11 @@ if TYPE_CHECKING:
 
 # Rerun, MCAP, MuJoCo and the device libraries load inside the command, after the flags are
 # checked: building the parser imports none of them.
+
+PERSON_FLAGS = ("record", "view", "max_duration", "calibrate")
+"""Destinations of the flags that only a person's session reads."""
+SCRIPTED_FLAGS = ("render",)
+"""Destinations of the scripted run's flags that a person's session does not read."""
 
 GAMEPAD_HELP = (
     "gamepad (mapping files in teleop/devices/mappings/; --calibrate prints what each axis and "
@@ -44,6 +52,8 @@ def _cmd_person(args: argparse.Namespace) -> int:
     require_seed("--seed", args.seed)
     require_positive("--episodes", args.episodes)
     require_positive("--max-duration", args.max_duration)
+    if args.view == "spawn":
+        require_display("--view spawn", "--view serve (the web viewer) or --view none")
     out = Path(args.record) if args.record else None
     if out is not None:
         require_output_folder("--record", out)
@@ -64,6 +74,20 @@ def _cmd_person(args: argparse.Namespace) -> int:
     device = spec.open()  # a missing library or device: one line, before any work
     task, seed = args.task, args.seed
     recorded = getattr(device, "recorded", None)
+    if recorded is not None and not ends_episode(recorded.records):
+        print(
+            f"{spec.path}: no keep, discard or stop event, so the episode runs to "
+            f"--max-duration ({args.max_duration:g} s) and is kept",
+            flush=True,
+        )
+    if recorded is not None:
+        refuse_given(
+            args, ("episodes",), f"with --device {args.device}: a replay drives one episode"
+        )
+    if recorded is not None and recorded.kind is InputFileKind.RECORDING:
+        refuse_given(
+            args, ("task", "seed"), f"with --device {args.device}: the recording fixes them"
+        )
     if recorded is not None and recorded.seed is not None:
         task, seed = recorded.task or task, recorded.seed  # a replay drives its own episode
     if out is not None:
@@ -109,7 +133,7 @@ def _run(
         if out is not None:
             from recorder.person_recording import RecordingSink
 
-            sinks.append(RecordingSink(out))
+            sinks.insert(0, RecordingSink(out))  # finished first: a stuck viewer loses nothing
         if sys.stdout.isatty():
             sinks.append(StatusLine(sys.stdout))
         paced = device.name != DeviceKind.REPLAY.value
@@ -184,10 +208,13 @@ def extend_teleop(parser: argparse.ArgumentParser) -> None:
 
     def dispatch(args: argparse.Namespace) -> int:
         if args.device is None:
-            for flag in ("record", "calibrate"):
-                if getattr(args, flag):
-                    raise ConfigError(f"--{flag} needs --device (a person at the leader)")
+            refuse_given(args, PERSON_FLAGS, "without --device (a person at the leader)")
             return scripted(args)
+        refuse_given(
+            args,
+            SCRIPTED_FLAGS,
+            "with --device (a person's episodes render what the recording and the live view need)",
+        )
         return _cmd_person(args)
 
     parser.set_defaults(func=dispatch)

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 from enum import StrEnum
 from pathlib import Path
 
@@ -13,6 +12,7 @@ from core.partial import partial_path
 from recorder.reader import read_episode
 from recorder.recorded_episode import RecordedEpisode
 from viewer.blueprint import contact_blueprint
+from viewer.display import FLUSH_TIMEOUT_S, has_display
 from viewer.rerun_log import log_episode
 
 APPLICATION_ID = "vt_bridge_studio"
@@ -26,11 +26,7 @@ class ViewMode(StrEnum):
 
 def default_mode() -> ViewMode:
     """Headless (save) without a display, else spawn the viewer."""
-    return (
-        ViewMode.SPAWN
-        if os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")
-        else ViewMode.SAVE
-    )
+    return ViewMode.SPAWN if has_display() else ViewMode.SAVE
 
 
 def load_episodes(paths: list[Path]) -> list[RecordedEpisode]:
@@ -69,5 +65,5 @@ def live_view(episodes: list[RecordedEpisode], mode: ViewMode) -> rr.RecordingSt
         rec.serve_grpc(default_blueprint=blueprint)
     for episode in episodes:
         log_episode(rec, episode)
-    rec.flush()
+    rec.flush(timeout_sec=FLUSH_TIMEOUT_S)
     return rec

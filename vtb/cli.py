@@ -10,6 +10,7 @@ import sys
 import teleop  # noqa: F401  (sets the headless GL backend before mujoco loads)
 from adapter import cli as adapter_cli
 from core.errors import Interrupted, VtbError, os_error_text
+from core.flags import record_given
 from dataset import cli as dataset_cli
 from recorder import cli as recorder_cli
 from study import cli as study_cli
@@ -60,7 +61,9 @@ def _reader_gone() -> int:
 
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
+    argv = sys.argv[1:] if argv is None else argv
     args = parser.parse_args(argv)
+    record_given(parser, argv, args)
     # SIGTERM interrupts like Ctrl-C (so cleanup and checkpoints run) instead of killing.
     previous = signal.getsignal(signal.SIGTERM)
     try:

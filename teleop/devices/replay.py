@@ -15,18 +15,19 @@ from pathlib import Path
 
 from core.errors import InputFileError
 from teleop.devices.base import DeviceInput, InputDevice
+from teleop.devices.input_records import (
+    RECORD_HELP,
+    RECOVER_HINT,
+    InputFileKind,
+    TimedInput,
+    check_records,
+    file_kind,
+)
 
 DEVICE_TOPIC = "/operator/device"
 """MCAP topic of the person's raw device input (JSON: ``t`` s plus :class:`DeviceInput`)."""
 TIME_EPS = 1e-9
 """s: a record belongs to the poll at its time within this."""
-
-
-@dataclass(frozen=True)
-class TimedInput:
-    t: float
-    """s of simulated time of the poll."""
-    input: DeviceInput
 
 
 @dataclass(frozen=True)
@@ -37,31 +38,30 @@ class RecordedInput:
     task: str | None = None
     seed: int | None = None
     operator: str = "replay"
-
-
-def _parse(path: Path, payloads: list[dict]) -> tuple[TimedInput, ...]:
-    out = []
-    try:
-        for p in payloads:
-            out.append(TimedInput(float(p["t"]), DeviceInput.from_record(p)))
-    except (KeyError, TypeError, ValueError) as exc:
-        raise InputFileError(path, f"not a device-input record ({exc})") from None
-    times = [r.t for r in out]
-    if times != sorted(times):
-        raise InputFileError(path, "device-input records are not in time order")
-    return tuple(out)
+    kind: InputFileKind = InputFileKind.EVENT_FILE
 
 
 def load_event_file(path: Path) -> RecordedInput:
     """JSON lines: ``{"t": s, "velocity": [6], "grip": 0..1, "events": ["keep", ...]}``."""
     try:
-        lines = [line for line in path.read_text().splitlines() if line.strip()]
-        payloads = [json.loads(line) for line in lines]
+        text = path.read_bytes().decode("utf-8")
     except OSError as exc:
         raise InputFileError(path, exc.strerror or str(exc)) from None
-    except json.JSONDecodeError as exc:
-        raise InputFileError(path, f"bad JSON line ({exc})") from None
-    return RecordedInput(_parse(path, payloads))
+    except UnicodeDecodeError:
+        raise InputFileError(
+            path, f"binary, not an event file (JSON lines, {RECORD_HELP}) or an MCAP recording"
+        ) from None
+    payloads = []
+    for n, line in enumerate(text.splitlines(), 1):
+        if not line.strip():
+            continue
+        try:
+            payloads.append((f"line {n}", json.loads(line)))
+        except json.JSONDecodeError as exc:
+            raise InputFileError(
+                path, f"line {n}: not JSON ({exc.msg}); an event file holds one record a line"
+            ) from None
+    return RecordedInput(check_records(path, payloads))
 
 
 def load_recording(path: Path) -> RecordedInput:
@@ -71,28 +71,35 @@ def load_recording(path: Path) -> RecordedInput:
     try:
         with open(path, "rb") as f:
             reader = make_reader(f)
-            payloads = [
-                json.loads(m.data) for _, _, m in reader.iter_messages(topics=[DEVICE_TOPIC])
-            ]
+            data = [m.data for _, _, m in reader.iter_messages(topics=[DEVICE_TOPIC])]
             f.seek(0)
             meta = {r.name: r.metadata for r in make_reader(f).iter_metadata()}
     except OSError as exc:
         raise InputFileError(path, exc.strerror or str(exc)) from None
-    except Exception as exc:  # mcap raises its own types for a file that is not MCAP
-        raise InputFileError(path, f"not a readable MCAP recording ({exc})") from None
-    if not payloads:
+    except Exception:  # noqa: BLE001 - mcap raises its own types for a damaged file
+        raise InputFileError(path, f"a damaged MCAP recording; {RECOVER_HINT}") from None
+    if not data:
         raise InputFileError(path, f"no {DEVICE_TOPIC} messages: not recorded by a person")
+    payloads = []
+    for n, raw in enumerate(data, 1):
+        try:
+            payloads.append((f"{DEVICE_TOPIC} message {n}", json.loads(raw)))
+        except ValueError:
+            raise InputFileError(path, f"{DEVICE_TOPIC} message {n}: not JSON") from None
     start = meta.get("episode_start", {})
     seed = int(start["seed"]) if "seed" in start else None
     operator = json.loads(start.get("operator", "{}")).get("device", "replay")
-    return RecordedInput(_parse(path, payloads), start.get("task"), seed, operator)
+    records = check_records(path, payloads)
+    return RecordedInput(records, start.get("task"), seed, operator, InputFileKind.RECORDING)
 
 
 def load_input(path: Path) -> RecordedInput:
-    """A recording (``.mcap``) or an event file (anything else)."""
+    """A finished recording or an event file, told apart by the file's first bytes."""
     if not path.is_file():
         raise InputFileError(path, "no such file")
-    return load_recording(path) if path.suffix == ".mcap" else load_event_file(path)
+    if file_kind(path) is InputFileKind.RECORDING:
+        return load_recording(path)
+    return load_event_file(path)
 
 
 class ReplayDevice(InputDevice):

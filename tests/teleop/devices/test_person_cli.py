@@ -16,7 +16,7 @@ from vtb.cli import main
         (["--device", "replay"], "replay needs a file"),
         (["--device", "replay:nowhere.mcap"], "nowhere.mcap is not a file"),
         (["--device", "keyboard:x"], "only replay takes a file"),
-        (["--record", "out"], "--record needs --device"),
+        (["--record", "out"], "--record does nothing without --device"),
         (["--device", "keyboard", "--calibrate"], "--calibrate is for --device gamepad"),
         (["--device", "spacemouse"], "--device spacemouse"),  # no library, or no device
         (["--device", "gamepad", "--max-duration", "0"], "--max-duration"),
