@@ -14,6 +14,8 @@ import signal
 from collections.abc import Iterable
 from pathlib import Path
 
+from core.output_parents import make_parents
+
 
 class VtbError(Exception):
     """Base class of every error the studio raises on purpose."""
@@ -137,19 +139,21 @@ def require_plain_name(flag: str, value: str) -> None:
 def require_output(
     flag: str, path: str | Path, *, may_exist: bool = False, folder: bool = False
 ) -> Path:
-    """An output path whose parent folder exists; it must not exist unless ``may_exist``
-    (then, with ``folder``, it must be a folder)."""
+    """An output path; it must not exist unless ``may_exist`` (then, with ``folder``, it must
+    be a folder). Missing folders above it are made (none may be a file); a refusal later in
+    the command takes them back while empty (:mod:`core.output_parents`)."""
     path = Path(path)
-    parent = path.parent
-    if not parent.exists():
-        raise ConfigError(f"{flag} {path}: no folder {parent} (create it first)")
-    if not parent.is_dir():
-        raise ConfigError(f"{flag} {path}: {parent} is a file, not a folder")
+    for above in path.parents:
+        if above.exists():
+            if not above.is_dir():
+                raise ConfigError(f"{flag} {path}: {above} is a file, not a folder")
+            break
     if path.exists() and not may_exist:
         raise OutputExistsError(path)
     if folder and path.exists() and not path.is_dir():
         raise ConfigError(f"{flag} {path}: a file, not a folder")
     require_writable(flag, path)
+    make_parents(path)
     return path
 
 

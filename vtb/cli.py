@@ -11,6 +11,7 @@ import teleop  # noqa: F401  (sets the headless GL backend before mujoco loads)
 from adapter import cli as adapter_cli
 from core.errors import Interrupted, VtbError, os_error_text
 from core.flags import record_given
+from core.output_parents import forget_made, remove_made_if_empty
 from dataset import cli as dataset_cli
 from recorder import cli as recorder_cli
 from study import cli as study_cli
@@ -77,6 +78,7 @@ def main(argv: list[str] | None = None) -> int:
     except BrokenPipeError:
         return _reader_gone()
     except VtbError as exc:
+        remove_made_if_empty()
         print(f"vtb {args.command}: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt as exc:
@@ -91,6 +93,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"vtb {args.command}: error: {_os_problem(exc)}", file=sys.stderr)
         return 2
     finally:
+        forget_made()
         if previous is not None:
             signal.signal(signal.SIGTERM, previous)
 

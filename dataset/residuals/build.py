@@ -175,7 +175,7 @@ def build_residuals(
 ) -> dict:
     """Write the residual dataset of every episode in ``root``; returns the manifest."""
     root, out = Path(root), Path(out)
-    require_output("--out", out)  # its folder must exist; it must not
+    require_output("--out", out)  # it must not exist
     if backbone.horizon < config.horizon:
         raise ConfigError(
             f"backbone {backbone.id} predicts {backbone.horizon} steps, "
