@@ -14,9 +14,6 @@ import time
 
 import numpy as np
 
-FIRST_COMPILE_S = 15
-"""About how long the first compile takes on this project's 2-core machine, s (announced)."""
-
 KERNEL_MODULES = (
     "teleop.robot.follower",
     "teleop.robot.impedance",

@@ -37,11 +37,7 @@ def _cmd_demo(args: argparse.Namespace) -> int:
 
     cold = not kernels.cached()  # the first run in a checkout: numba compiles the loop's kernels
     if cold:
-        print(
-            f"compiling the 1 kHz loop's kernels (once per checkout, about "
-            f"{kernels.FIRST_COMPILE_S} s here)...",
-            flush=True,
-        )
+        print("compiling the 1 kHz loop's kernels (once per checkout)...", flush=True)
     took = kernels.warm_up(args.task)  # compiles, or loads the cache: outside the speed line
     if cold:
         print(f"compiled in {took:.1f} s; later runs load them from the cache", flush=True)
