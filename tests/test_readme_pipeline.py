@@ -27,7 +27,10 @@ def readme_commands() -> list[list[str]]:
 
 
 def shrunk(argv: list[str]) -> list[str]:
-    out = [TINY.get(prev, word) if prev in TINY else word for prev, word in zip(["", *argv], argv)]
+    out = [
+        TINY[prev] if prev in TINY else word
+        for prev, word in zip(["", *argv[:-1]], argv, strict=True)
+    ]
     return [*out, "--camera-size", "32x24", "--quiet"] if out[0] == "record" else out
 
 
