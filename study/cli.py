@@ -22,6 +22,7 @@ from core.executors.factory import add_executor_arguments, executor_of
 from core.partial import partial_path
 from dataset.backbones.registry import make_backbone
 from study.corrections import cli as corrections_cli
+from study.demo_budget import require_demo_room
 from study.evaluation.eval_result import write_partial_results, write_results
 from study.evaluation.resume_settings import check_eval_resume, eval_settings
 from study.evaluation.settings import TRIAL_LIMIT, EvalSettings, MethodRun
@@ -173,6 +174,7 @@ def _cmd_benchmark(args: argparse.Namespace) -> int:
         correction_rounds=args.correction_rounds,
         correction_episodes=args.correction_episodes,
     )
+    require_demo_room("--demos", cfg.demos, len(cfg.tasks), Path(args.out))
     from dataset.torch_threads import use_torch_threads
     from study.benchmark import run_study
 

@@ -10,7 +10,7 @@ from study.corrections.dagger_config import DaggerConfig
 from study.evaluation.settings import TRIAL_LIMIT
 from study.methods.names import MethodName
 from study.methods.registry import DEFAULT_METHODS, STUDY_METHODS
-from study.seeds import require_clear_of_evaluation
+from study.seeds import DEMO_SEED, require_clear_of_evaluation
 
 
 @dataclass(frozen=True)
@@ -54,6 +54,9 @@ class StudyConfig:
             ("--correction-episodes", self.correction_episodes),
         ):
             require_positive(flag, value)
+        require_clear_of_evaluation(
+            f"--demos {self.demos}", DEMO_SEED, self.demos, kind="demonstration"
+        )
         if MethodName.CORRECTIONS in self.methods:
             require_clear_of_evaluation(
                 f"--correction-rounds {self.correction_rounds} x --correction-episodes "

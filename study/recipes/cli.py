@@ -6,7 +6,9 @@ import argparse
 from pathlib import Path
 
 from core.errors import ConfigError, require_output, require_output_folder
+from study.demo_budget import require_demo_room
 from study.methods.names import MethodName
+from study.recipes.out_check import require_outside_recipe_cells
 from study.recipes.recipe import RESULTS, DemoRecipe
 from study.study_config import StudyConfig
 from teleop.disturbance.spec import allowed
@@ -19,6 +21,7 @@ RECIPE_METHODS = (MethodName.BACKBONE, MethodName.VT_BRIDGE, MethodName.REFINER)
 def _cmd_recipe(args: argparse.Namespace) -> int:
     task = TASKS.create(args.task).name
     recipe = DemoRecipe.parse(args.demos, args.disturb)  # refuses a bad SPEC or count
+    require_outside_recipe_cells("--out", Path(args.out))
     require_output("--out", args.out, may_exist=True, folder=True)
     study = StudyConfig(
         tasks=(task,),
@@ -27,6 +30,7 @@ def _cmd_recipe(args: argparse.Namespace) -> int:
         workers=args.workers,
         methods=tuple(args.methods),
     )
+    require_demo_room("--demos", recipe.demos, 1, Path(args.out))
     from dataset.torch_threads import use_torch_threads
     from study.recipes.demo_recipe import run_demo_recipe
 
