@@ -9,6 +9,7 @@ from pathlib import Path
 
 from core.errors import ConfigError, OutputExistsError
 from core.run.atomic_file import write_text_atomic
+from study.analysis.entry_checks import require_costs
 from study.analysis.recipe_table import render_recipes
 from study.analysis.result_loader import load_result_entries
 from study.analysis.stats import mcnemar_exact, wilson_interval
@@ -96,6 +97,17 @@ def _paired_table(entries: list[dict], reference: str = BASELINE) -> list[str]:
     return lines + ["", note, ""]
 
 
+def require_against(entries: list[dict], against: tuple[str, ...]) -> None:
+    """Every method ``--against`` names has an entry."""
+    known = sorted({e["method"] for e in entries})
+    unknown = [m for m in against if m not in known]
+    if unknown or not against:
+        raise ConfigError(
+            f"--against {' '.join(against)}: no entry has method "
+            f"{', '.join(unknown) or '(none named)'}; the entries' methods: {', '.join(known)}"
+        )
+
+
 def render_report(entries: list[dict], against: tuple[str, ...] | None = None) -> str:
     """Markdown: three rate tables (cells: %, k/n and Wilson 95% interval) and the paired test
     of every method against each method named in ``against`` (default: the backbone; a named
@@ -103,13 +115,7 @@ def render_report(entries: list[dict], against: tuple[str, ...] | None = None) -
     if against is None:
         against = (BASELINE,)
     else:
-        known = sorted({e["method"] for e in entries})
-        unknown = [m for m in against if m not in known]
-        if unknown or not against:
-            raise ConfigError(
-                f"--against: no results for {', '.join(unknown) or 'nothing named'}; "
-                f"methods given: {', '.join(known)}"
-            )
+        require_against(entries, against)
     strict = _table(
         entries,
         lambda e: (e["n_strict"], e["trials"]) if e["trials"] else None,
@@ -152,7 +158,11 @@ def write_report(
     for path in (out, figure):
         if path is not None and Path(path).exists():
             raise OutputExistsError(Path(path))
-    entries = load_results(paths)
+    checked = load_result_entries(paths)
+    require_costs(checked)  # the recipes' table has a cost row per recipe and task
+    entries = [entry.as_dict() for entry in checked]
+    if against is not None:
+        require_against(entries, against)
     if figure is not None:
         from study.analysis.scaling_figure import require_scaling
 

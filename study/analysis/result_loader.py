@@ -17,6 +17,7 @@ from pathlib import Path
 from types import MappingProxyType
 
 from core.errors import InputFileError
+from study.analysis.entry_checks import check_rates, check_recipe_agreement, check_trial_files
 from study.evaluation.eval_result import UNFINISHED
 from teleop.tasks.registry import TASKS
 
@@ -199,6 +200,8 @@ def parse_entry(path: Path, index: int, item: object) -> ResultEntry:
         for name, (given, listed) in counted.items():
             if given != listed:
                 raise where.fail(name, f"is {given}, but the outcomes listed give {listed}")
+    check_rates(where.fail, item, (trials, n_strict, n_loose))
+    check_trial_files(where.fail, task, outcomes)
     recipe = item.get("recipe")
     if recipe is not None and (not isinstance(recipe, str) or not recipe):
         raise where.fail("recipe", f"must be a non-empty string, got {json.dumps(recipe)}")
@@ -226,7 +229,8 @@ def _read(path: Path) -> list:
 
 def load_result_entries(paths: list[str | Path]) -> list[ResultEntry]:
     """Entries of every file, in order. Refused, naming the file: a file given twice, a
-    (recipe, method, task) given twice, a trial recording that two entries list."""
+    (recipe, method, task) given twice, a trial recording that two entries list, entries of one
+    recipe and task that disagree (:mod:`study.analysis.entry_checks`)."""
     entries: list[ResultEntry] = []
     seen_files: dict[Path, Path] = {}
     origin: dict[tuple[str, str, str], Path] = {}
@@ -258,4 +262,5 @@ def load_result_entries(paths: list[str | Path]) -> list[ResultEntry]:
                         p, f"{label}: trial {path} is also {owner[1]} in {owner[0]}"
                     )
             entries.append(entry)
+    check_recipe_agreement(entries)
     return entries
