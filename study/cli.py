@@ -24,7 +24,11 @@ from dataset.backbones.registry import make_backbone
 from study.corrections import cli as corrections_cli
 from study.demo_budget import require_demo_room
 from study.evaluation.eval_result import write_partial_results, write_results
-from study.evaluation.resume_settings import check_eval_resume, eval_settings
+from study.evaluation.resume_settings import (
+    check_eval_resume,
+    eval_settings,
+    keep_trial_settings,
+)
 from study.evaluation.settings import TRIAL_LIMIT, EvalSettings, MethodRun
 from study.methods.names import MethodName
 from study.methods.registry import STUDY_METHODS
@@ -99,6 +103,7 @@ def _cmd_eval(args: argparse.Namespace) -> int:
     try:
         with executor:
             method = _eval_method(args, backbone)
+            keep_trial_settings(out, args.task, method.table_name, stored, args.resume)
             result = evaluate(method, settings, on_trial=show, on_progress=keep, executor=executor)
     except KeyboardInterrupt as exc:
         kept = "no trial finished"

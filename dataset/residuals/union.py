@@ -25,6 +25,13 @@ def open_residual_sets(roots: Sequence[str | Path]) -> ResidualSets:
     paths = tuple(Path(r) for r in roots)
     if not paths:
         raise ConfigError("no residual set given")
+    seen: dict[Path, Path] = {}
+    for p in paths:
+        other = seen.setdefault(p.resolve(), p)
+        if other is not p:
+            raise ConfigError(
+                f"residual set {p} given twice (also as {other}): its samples would count twice"
+            )
     checked = [check_residual_set(p) for p in paths]
     first, first_stats = checked[0]
     for path, (manifest, _) in zip(paths[1:], checked[1:], strict=True):
