@@ -22,8 +22,13 @@ from core.executors.factory import add_executor_arguments, executor_of
 from core.partial import partial_path
 from dataset.backbones.registry import make_backbone
 from study.corrections import cli as corrections_cli
+from study.demo_budget import require_demo_room
 from study.evaluation.eval_result import write_partial_results, write_results
-from study.evaluation.resume_settings import check_eval_resume, eval_settings
+from study.evaluation.resume_settings import (
+    check_eval_resume,
+    eval_settings,
+    keep_trial_settings,
+)
 from study.evaluation.settings import TRIAL_LIMIT, EvalSettings, MethodRun
 from study.methods.names import MethodName
 from study.methods.registry import STUDY_METHODS
@@ -99,6 +104,7 @@ def _cmd_eval(args: argparse.Namespace) -> int:
     try:
         with executor:
             method = _eval_method(args, backbone)
+            keep_trial_settings(out, args.task, method.table_name, stored, args.resume)
             result = evaluate(method, settings, on_trial=show, on_progress=keep, executor=executor)
     except KeyboardInterrupt as exc:
         kept = "no trial finished"
@@ -176,6 +182,7 @@ def _cmd_benchmark(args: argparse.Namespace) -> int:
         policy=args.policy,
         demo_seed=args.demo_seed,
     )
+    require_demo_room("--demos", cfg.demos, len(cfg.tasks), Path(args.out))
     from dataset.torch_threads import use_torch_threads
     from study.benchmark import run_study
 

@@ -10,6 +10,8 @@ import sys
 import teleop  # noqa: F401  (sets the headless GL backend before mujoco loads)
 from adapter import cli as adapter_cli
 from core.errors import Interrupted, VtbError, os_error_text
+from core.flags import record_given
+from core.output_parents import forget_made, remove_made_if_empty
 from dataset import cli as dataset_cli
 from dataset.quality import cli as quality_cli
 from recorder import cli as recorder_cli
@@ -64,7 +66,9 @@ def _reader_gone() -> int:
 
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
+    argv = sys.argv[1:] if argv is None else argv
     args = parser.parse_args(argv)
+    record_given(parser, argv, args)
     # SIGTERM interrupts like Ctrl-C (so cleanup and checkpoints run) instead of killing.
     previous = signal.getsignal(signal.SIGTERM)
     try:
@@ -78,6 +82,7 @@ def main(argv: list[str] | None = None) -> int:
     except BrokenPipeError:
         return _reader_gone()
     except VtbError as exc:
+        remove_made_if_empty()
         print(f"vtb {args.command}: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt as exc:
@@ -92,6 +97,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"vtb {args.command}: error: {_os_problem(exc)}", file=sys.stderr)
         return 2
     finally:
+        forget_made()
         if previous is not None:
             signal.signal(signal.SIGTERM, previous)
 
