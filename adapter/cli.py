@@ -68,7 +68,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
     from core.run.run_status import refuse_unfinished
 
     if args.init is not None:
-        refuse_unfinished(args.init, "--init")
+        refuse_unfinished(args.init, "--init", allow_flag=False)
     metrics = train_adapter(
         args.residuals,
         args.out,

@@ -59,9 +59,9 @@ class InputFileError(VtbError):
 class OutputExistsError(VtbError):
     """An output path already exists and the command does not overwrite."""
 
-    def __init__(self, path: object) -> None:
+    def __init__(self, path: object, what: str = "output already exists") -> None:
         self.path = str(path)
-        super().__init__(f"{self.path}: output already exists; choose another path or remove it")
+        super().__init__(f"{self.path}: {what}; choose another path or remove it")
 
 
 class EmptyInputError(VtbError):

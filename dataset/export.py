@@ -40,6 +40,7 @@ from dataset.sources import (
     write_sources,
 )
 from dataset.video_codecs import CODECS, Codec
+from recorder.content_digest import content_digest
 from recorder.reader import episode_files, read_episode
 
 
@@ -64,11 +65,29 @@ class Skip:
     already in the dataset), which ``quiet`` does not print."""
 
 
+def _already_there(path: Path, episode_id: str, digest: str | None) -> Skip:
+    """A recording whose id the dataset holds: routine when it is the same content (or the
+    listing has no digest to compare), said as an error when it is another recording."""
+    if digest is not None and content_digest(path) != digest:
+        return Skip(
+            f"{path}: episode {episode_id} is already in the dataset from another recording "
+            "(its content differs: other settings, a disturbance or another operator); export "
+            "it into another dataset",
+            True,
+        )
+    return Skip(f"{path}: episode {episode_id} is already in the dataset", False)
+
+
 def _plan(
-    files: list[Path], known: set[str], include_incomplete: bool
+    files: list[Path],
+    known: set[str],
+    include_incomplete: bool,
+    digests: dict[str, str | None] | None = None,
 ) -> tuple[list[Path], list[Skip], set[Path], set[Path]]:
     """The files to add, the files left out and why, which of those to add are disturbed
-    demonstrations, and which are policy rollouts (shared control or shadow labels)."""
+    demonstrations, and which are policy rollouts (shared control or shadow labels).
+    ``digests``: the content digest of each episode id already in the dataset."""
+    digests = digests or {}
     chosen: list[Path] = []
     skips: list[Skip] = []
     disturbed: set[Path] = set()
@@ -80,7 +99,7 @@ def _plan(
             skips.append(Skip(str(exc), True))
             continue
         if ep.episode_id in known:
-            skips.append(Skip(f"{path}: episode {ep.episode_id} is already in the dataset", False))
+            skips.append(_already_there(path, ep.episode_id, digests.get(ep.episode_id)))
             continue
         if not include_incomplete:
             if not ep.complete:
@@ -154,7 +173,8 @@ def export(
 
     files = episode_files(inputs)
     known = {e.episode_id for e in existing}
-    chosen, skips, disturbed, shared = _plan(files, known, include_incomplete)
+    digests = {e.episode_id: e.digest for e in existing}
+    chosen, skips, disturbed, shared = _plan(files, known, include_incomplete, digests)
     if existing:
         require_columns(root, features, disturbed, shared)
     if not chosen and not (existing and files):

@@ -33,6 +33,7 @@ from dataset.force_state import state_with_force as with_force_state
 from dataset.operator_column import OPERATOR, operator_label
 from dataset.sources import SourceEntry
 from dataset.video_codecs import Codec
+from recorder.content_digest import content_digest
 from recorder.reader import read_episode
 from recorder.recorded_episode import RecordedEpisode
 
@@ -135,7 +136,10 @@ def add_episodes(
             ds.add_frame(frame)
         ds.save_episode()
         success = ep.outcome.success_strict if ep.outcome else None
-        on_added(SourceEntry(index, ep.episode_id, str(path), ep.complete, success), len(ep))
+        digest = content_digest(ep)
+        on_added(
+            SourceEntry(index, ep.episode_id, str(path), ep.complete, success, digest), len(ep)
+        )
         index += 1
 
 

@@ -39,6 +39,9 @@ class SourceEntry:
     left."""
     complete: bool | None
     success_strict: bool | None
+    digest: str | None = None
+    """The recording's content digest (``recorder.content_digest``), so that another recording
+    under the same id is told apart on an append; None in listings from before it."""
 
 
 @dataclass(frozen=True)
@@ -108,10 +111,10 @@ def read_sources(root: Path) -> list[SourceEntry]:
     out = []
     for index in sorted(ids):
         known = details.get(ids[index])
-        file, complete, success = (
-            (known.file, known.complete, known.success_strict) if known else ("", None, None)
-        )
-        out.append(SourceEntry(index, ids[index], file, complete, success))
+        if known is None:
+            out.append(SourceEntry(index, ids[index], "", None, None))
+        else:
+            out.append(replace(known, episode_index=index))
     return out
 
 

@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from adapter.force_update import ForceUpdate
+from core.choices import choice_of
 from core.errors import (
     ConfigError,
     Interrupted,
@@ -65,7 +66,9 @@ def _cmd_eval(args: argparse.Namespace) -> int:
     json_path = require_output("--json", args.json)
     partial = partial_path(json_path)
     if partial.exists() and not args.resume:
-        raise OutputExistsError(partial)
+        raise OutputExistsError(
+            partial, "an interrupted evaluation is here; continue it with --resume"
+        )
     out = require_output("--out", args.out, may_exist=True, folder=True)
     executor = executor_of(args)  # an unreachable --ray-address, before the backbone loads
     from dataset.torch_threads import use_torch_threads
@@ -277,7 +280,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--methods",
         nargs="+",
         default=list(defaults.methods),
-        choices=STUDY_METHODS,
+        type=choice_of(STUDY_METHODS, "method"),
         metavar="METHOD",
         help=f"methods to train and evaluate, of: {', '.join(STUDY_METHODS)} (default all but "
         "vt-bridge+corrections; privileged-residual and expert-at-contact are bounds, "

@@ -60,12 +60,17 @@ def write_status(run: Path, steps_done: int, steps_planned: int) -> RunStatus:
     return status
 
 
-def refuse_unfinished(run: str | Path, what: str, allow: bool = False) -> RunStatus:
-    """The run's status; a ConfigError for an unfinished run unless ``allow``."""
+def refuse_unfinished(
+    run: str | Path, what: str, allow: bool = False, allow_flag: bool = True
+) -> RunStatus:
+    """The run's status; a ConfigError for an unfinished run unless ``allow``. ``allow_flag``:
+    the command has ``--allow-unfinished``, so the refusal may offer it."""
     status = run_status(run)
     if not status.finished and not allow:
+        offer = ", or pass --allow-unfinished" if allow_flag else ""
         raise ConfigError(
             f"{what} {run}: unfinished ({status.steps_done} of {status.steps_planned} steps); "
-            "continue it with --resume, or pass --allow-unfinished"
+            f"continue its training with --resume --out {run} in the command that trained it"
+            f"{offer}"
         )
     return status

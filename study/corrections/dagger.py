@@ -133,7 +133,7 @@ def run_dagger(
         cfg.rounds * cfg.episodes,
     )
     ResidualConfig(passive_weight=cfg.passive_weight)  # checks the weight
-    refuse_unfinished(cfg.adapter, "--adapter")
+    refuse_unfinished(cfg.adapter, "--adapter", allow_flag=False)
     refuse_unfinished_backbone(backbone.id, False)  # before round_1/ exists
     demos, residual = _demo_residuals(cfg.adapter, backbone)
     residual = replace(residual, passive_weight=cfg.passive_weight)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from core.choices import choice_of
 from core.errors import ConfigError, require_output, require_output_folder
 from study.demo_budget import require_demo_room
 from study.methods.names import MethodName
@@ -126,7 +127,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--methods",
         nargs="+",
         default=list(RECIPE_METHODS),
-        choices=RECIPE_METHODS,
+        type=choice_of(RECIPE_METHODS, "method"),
         metavar="METHOD",
         help=f"of: {', '.join(RECIPE_METHODS)} (default all)",
     )
