@@ -20,11 +20,11 @@ if TYPE_CHECKING:
 
 
 def parse_size(text: str) -> tuple[int, int]:
-    """``WxH`` in pixels."""
+    """``--camera-size WxH`` in pixels."""
     try:
         w, h = (int(v) for v in text.lower().split("x"))
     except ValueError:
-        raise ConfigError(f"camera size must look like 224x224, got {text!r}") from None
+        raise ConfigError(f"--camera-size must look like 224x224, got {text!r}") from None
     return w, h
 
 
