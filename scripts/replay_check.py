@@ -9,52 +9,11 @@ from __future__ import annotations
 
 import argparse
 
-import numpy as np
-
 import teleop  # noqa: F401  (headless GL before mujoco loads)
-from teleop.command_source import CommandSource, FollowerReadout, JointCommand
+from teleop.command_source import JointCommand
 from teleop.session import Episode
-from teleop.tasks.base import Task, TaskVariation
+from teleop.taskdev.check_runs import Replay, SameVisible
 from teleop.tasks.registry import TASKS
-
-
-class SameVisible(Task):
-    """A task whose visible placement is pinned; hidden parameters still vary with the seed."""
-
-    def __init__(self, inner: Task, visible: dict[str, float]) -> None:
-        self.inner, self.visible = inner, visible
-        self.name, self.instruction, self.tool = inner.name, inner.instruction, inner.tool
-
-    def sample(self, rng: np.random.Generator) -> TaskVariation:
-        return TaskVariation(dict(self.visible), self.inner.sample(rng).hidden)
-
-    def build(self, spec, variation):
-        self.inner.build(spec, variation)
-
-    def monitor(self, model, variation):
-        return self.inner.monitor(model, variation)
-
-    def plan(self, visible):
-        return self.inner.plan(visible)
-
-
-class Replay(CommandSource):
-    """Plays back recorded 1 kHz joint commands, then holds the last one."""
-
-    def __init__(self, commands: list[JointCommand]) -> None:
-        self.commands, self.index = commands, 0
-
-    def reset(self, follower: FollowerReadout) -> None:
-        self.index = 0
-
-    def step(self, follower: FollowerReadout, visible_cue: float) -> JointCommand:
-        command = self.commands[min(self.index, len(self.commands) - 1)]
-        self.index += 1
-        return command
-
-    @property
-    def finished(self) -> bool:
-        return self.index >= len(self.commands) + 500
 
 
 def main() -> None:
@@ -76,10 +35,11 @@ def main() -> None:
     demo_result = demo.run()
     print(f"demo seed {args.seed}: strict={demo_result.success_strict}")
     task = SameVisible(TASKS.create(args.task), demo.variation.visible)
+    replayed = tuple(commands)
     replay_ok = operator_ok = 0
     for i in range(1, args.episodes + 1):
         seed = args.seed + i
-        with Episode(task, seed, render=False, source_factory=lambda *_: Replay(commands)) as ep:
+        with Episode(task, seed, render=False, source_factory=lambda *_: Replay(replayed)) as ep:
             replay = ep.run()
         with Episode(task, seed, render=False) as ep:
             scripted = ep.run()
