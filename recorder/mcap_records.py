@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from mcap.exceptions import InvalidMagic, McapError
+from mcap.opcode import Opcode
 from mcap.records import Channel, Footer, Message, Metadata, Schema
 from mcap.stream_reader import StreamReader
 
@@ -13,6 +14,18 @@ from core.errors import InputFileError
 
 MAX_RECORD = 256 * 1024 * 1024
 """Bytes; a longer record length is garbage (a cut or corrupt file), not data."""
+
+
+class _Reader(StreamReader):
+    """mcap's stream reader, leaving the message index records (one per channel and chunk)
+    unparsed: nothing here uses them, and mcap parses their entries one by one in Python, a
+    quarter of reading a file. Their bytes still go through the data section's CRC."""
+
+    def _read_record(self, opcode: int, length: int):
+        if opcode == Opcode.MESSAGE_INDEX:
+            self._stream.read(length)
+            return None
+        return super()._read_record(opcode, length)
 
 
 @dataclass
@@ -38,7 +51,7 @@ def read_contents(path: Path) -> McapContents:
         raise InputFileError(path, "empty file")
     try:
         with open(path, "rb") as f:
-            reader = StreamReader(f, record_size_limit=MAX_RECORD, validate_crcs=True)
+            reader = _Reader(f, record_size_limit=MAX_RECORD, validate_crcs=True)
             try:
                 for record in reader.records:
                     if isinstance(record, Message):
