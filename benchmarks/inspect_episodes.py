@@ -1,18 +1,21 @@
 """``vtb inspect``'s speed on recordings: its selected read (only the topics the metrics use are
-decoded) against the full read (every topic a ``RecordedEpisode`` holds, images aside, decoded
-as before the selection), on the same files in the same run; with reading the MCAP records
-alone, the floor both share, and that floor through mcap's stock stream reader.
+decoded) against the full read (every topic a ``RecordedEpisode`` holds, images aside), on the
+same files in the same run; and each of the read's two other levers against the read without
+it: the garbage collector paused while a file is read, and mcap's message index records left
+unparsed. "before" is the full read without either lever, what inspect did before all three
+(it converted every topic to arrays too, so it understates that a little).
 
 Run: ``uv run python benchmarks/inspect_episodes.py [--episodes N] [--data FOLDER] [--rounds R]``.
 Without ``--data`` it first records N scripted pump_bottle episodes (seeds 1000+, the default
 camera, as ``vtb record`` does) into a temporary folder. The passes alternate in each round, so
-a load that changes during the run weighs on both; the median round is reported, wall and
+a load that changes during the run weighs on all; the median round is reported, wall and
 process CPU time.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import statistics
 import tempfile
@@ -25,30 +28,62 @@ os.environ.setdefault("LP_NUM_THREADS", "0")
 
 from mcap.stream_reader import StreamReader  # noqa: E402
 
+import recorder.aligned_channels  # noqa: E402
+import recorder.mcap_records  # noqa: E402
 from dataset.quality.inspection import inspect_data, inspect_signals  # noqa: E402
 from dataset.quality.recording_signals import from_recording  # noqa: E402
-from recorder.mcap_records import MAX_RECORD, read_contents  # noqa: E402
+from recorder.mcap_records import read_contents  # noqa: E402
 from recorder.reader import EPISODE_TOPICS, episode_files, read_episode  # noqa: E402
 from recorder.record import record_episode  # noqa: E402
 from teleop.config import TeleopConfig  # noqa: E402
 from teleop.session import Episode  # noqa: E402
 
 
-def _stock_records(files: list[Path]) -> None:
-    for path in files:
-        with open(path, "rb") as f:
-            for _ in StreamReader(f, record_size_limit=MAX_RECORD, validate_crcs=True).records:
-                pass
+@contextlib.contextmanager
+def _without(gc_pause: bool = False, index_skip: bool = False):
+    """The read with a lever taken out: the collector left running, or mcap's own reader."""
+    saved = recorder.aligned_channels.gc_paused, recorder.mcap_records._Reader
+    if gc_pause:
+        recorder.aligned_channels.gc_paused = contextlib.nullcontext
+    if index_skip:
+        recorder.mcap_records._Reader = StreamReader
+    try:
+        yield
+    finally:
+        recorder.aligned_channels.gc_paused, recorder.mcap_records._Reader = saved
+
+
+FULL, SELECTED = "full read", "selected read (vtb inspect)"
+BEFORE, GC_ON, STOCK = "before", "selected read, collector running", "selected, stock mcap reader"
+RECORDS = "MCAP records only (read_contents)"
 
 
 def _passes(folder: Path, files: list[Path]) -> dict[str, Callable[[], object]]:
+    def full() -> object:
+        return inspect_signals([from_recording(f, EPISODE_TOPICS) for f in files])
+
+    def selected() -> object:
+        return inspect_data([folder])
+
+    def before() -> object:
+        with _without(gc_pause=True, index_skip=True):
+            return full()
+
+    def gc_on() -> object:
+        with _without(gc_pause=True):
+            return selected()
+
+    def stock() -> object:
+        with _without(index_skip=True):
+            return selected()
+
     return {
-        "inspect, full read": lambda: inspect_signals(
-            [from_recording(f, EPISODE_TOPICS) for f in files]
-        ),
-        "inspect, selected read (vtb inspect)": lambda: inspect_data([folder]),
-        "MCAP records only (read_contents)": lambda: [read_contents(f) for f in files],
-        "MCAP records, mcap's stock StreamReader": lambda: _stock_records(files),
+        BEFORE: before,
+        FULL: full,
+        SELECTED: selected,
+        GC_ON: gc_on,
+        STOCK: stock,
+        RECORDS: lambda: [read_contents(f) for f in files],
     }
 
 
@@ -72,15 +107,20 @@ def run(folder: Path, rounds: int) -> None:
     cpu_ms = {k: 1000 * statistics.median(v) / n for k, v in cpu.items()}
     for name in passes:
         print(f"{name}: {ms[name]:.0f} ms/episode wall, {cpu_ms[name]:.0f} ms CPU")
-    full, selected = "inspect, full read", "inspect, selected read (vtb inspect)"
-    print(f"ratio full / selected: {ms[full] / ms[selected]:.2f}x wall, ", end="")
-    print(f"{cpu_ms[full] / cpu_ms[selected]:.2f}x CPU")
-    floor, stock = "MCAP records only (read_contents)", "MCAP records, mcap's stock StreamReader"
-    print(f"ratio stock reader / read_contents: {ms[stock] / ms[floor]:.2f}x wall")
-    print(f"selected read / MCAP records only: {ms[selected] / ms[floor]:.2f}x wall")
+    for name, base in (
+        (BEFORE, "all three levers"),
+        (FULL, "the selection"),
+        (GC_ON, "the collector paused"),
+        (STOCK, "message indexes skipped"),
+    ):
+        print(
+            f"{base} ({name} / selected): {ms[name] / ms[SELECTED]:.2f}x wall, "
+            f"{cpu_ms[name] / cpu_ms[SELECTED]:.2f}x CPU"
+        )
+    print(f"selected read / MCAP records only: {ms[SELECTED] / ms[RECORDS]:.2f}x wall")
     print(
-        f"200 such episodes, projected: {0.2 * ms[selected]:.1f} s selected, "
-        f"{0.2 * ms[full]:.1f} s full"
+        f"200 such episodes, projected: {0.2 * ms[SELECTED]:.1f} s selected, "
+        f"{0.2 * ms[FULL]:.1f} s full, {0.2 * ms[BEFORE]:.1f} s before"
     )
 
 

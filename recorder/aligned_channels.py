@@ -2,11 +2,11 @@
 
 :func:`read_channels` is the one reading path: :func:`recorder.reader.read_episode` is it with
 every topic, and a tool that needs a few topics (``vtb inspect``) asks for those only. Whatever
-is chosen, the whole file is checked the same way: the channels a recording must hold and their
-schemas, every channel's log times (order, gaps, rate) and that each per-sample channel has
-every sample. Only decoding is selective: a message of a topic not chosen keeps its log time
-and its payload is never decoded, which is where a read's time goes (CDR in Python). So a NaN
-or a corrupt payload is found in the chosen topics only.
+is chosen, the whole file is checked the same way (:mod:`recorder.episode_checks`): required
+channels and schemas, every channel's log times, every per-sample channel on every sample. Only
+decoding is selective: a message of a topic not chosen keeps its log time and its payload is
+never decoded, which is where a read's time goes (CDR in Python). So a NaN or a corrupt payload
+is found in the chosen topics only.
 """
 
 from __future__ import annotations
@@ -21,36 +21,25 @@ import numpy as np
 from mcap_ros2.decoder import DecoderFactory
 
 from core.errors import InputFileError
+from core.gc_pause import gc_paused
 from core.partial import PARTIAL_SUFFIX
+from recorder.episode_checks import Timeline, check_channels, sample_grid, sample_indices
 from recorder.mcap_records import McapContents, read_contents
 from recorder.metadata import FINAL_RECORD, START_RECORD, EpisodeHeader, EpisodeOutcome
 from recorder.recorded_episode import RecordedEvent
-from recorder.ros2_types import SPEC_BY_TOPIC, TOPICS, Topic
+from recorder.ros2_types import TOPICS, Topic
 
-SAMPLE_RATE = 30.0
-"""Hz, the recorded sample rate."""
-RATE_TOLERANCE = 0.05
-GAP_FACTOR = 1.5
-"""A step longer than this many sample periods is a gap."""
 UNREAD_TOPICS = frozenset(
     {Topic.ROBOT_DESCRIPTION, Topic.TF_STATIC, Topic.TF, Topic.LEFT_INFO, Topic.WRIST_INFO}
 )
-"""For other tools (Foxglove, Rerun, ROS 2): their log times are checked, payloads never
-decoded, and they are not checked sample by sample."""
+"""For other tools (Foxglove, Rerun, ROS 2): their log times are checked; never decoded, even
+when chosen, nor checked sample by sample."""
 IMAGE_TOPICS = frozenset({Topic.LEFT_IMAGE, Topic.WRIST_IMAGE})
 """Checked sample by sample only when chosen (their payloads are what a read without images
 leaves out)."""
 
 JointField = Literal["position", "velocity", "effort"]
 ProgressFlag = Literal["contact", "loose", "strict", "intervening"]
-
-
-@dataclass(frozen=True)
-class _Timeline:
-    """One topic's messages in file order: log times (ns) and, when decoded, payloads."""
-
-    times: np.ndarray
-    payloads: list[object] | None
 
 
 @dataclass(frozen=True)
@@ -136,7 +125,7 @@ class AlignedChannels:
         return np.array([float(p.get("cue", 0.0)) for p in self.rows(Topic.PROGRESS)])
 
 
-def _decode(path: Path, contents: McapContents, chosen: frozenset[str]) -> dict[str, _Timeline]:
+def _decode(path: Path, contents: McapContents, chosen: frozenset[str]) -> dict[str, Timeline]:
     """Every topic's log times; payloads decoded for the ``chosen`` topics only."""
     factory = DecoderFactory()
     decoders = {}
@@ -169,74 +158,11 @@ def _decode(path: Path, contents: McapContents, chosen: frozenset[str]) -> dict[
         except Exception:  # noqa: BLE001 - a corrupt payload can fail in any way
             raise InputFileError(path, f"undecodable message on {topic}") from None
     return {
-        topic: _Timeline(
+        topic: Timeline(
             np.array(ts, dtype=np.int64), payloads.get(topic) if topic in chosen else None
         )
         for topic, ts in times.items()
     }
-
-
-def _check_channels(path: Path, contents: McapContents) -> None:
-    if contents.damage and not contents.channels:
-        raise InputFileError(path, f"damaged before its first complete chunk ({contents.damage})")
-    present = {c.topic: contents.schemas.get(c.schema_id) for c in contents.channels.values()}
-    missing = [s.topic.value for s in TOPICS if s.required and s.topic.value not in present]
-    if missing:
-        raise InputFileError(path, f"missing channels: {', '.join(missing)}")
-    for topic, schema in present.items():
-        spec = SPEC_BY_TOPIC.get(topic)
-        if spec is None:
-            continue
-        name = schema.name if schema is not None else "(none)"
-        if name != spec.schema:
-            raise InputFileError(path, f"channel {topic} has schema {name}, expected {spec.schema}")
-
-
-def _grid(path: Path, timelines: dict[str, _Timeline], complete: bool, origin: int) -> np.ndarray:
-    """The sample log times (ns): those of the joint states, checked for order, gaps, rate.
-    ``origin`` (ns) is the log time of simulation time 0, for the messages."""
-    for topic, line in timelines.items():
-        steps = np.diff(line.times)
-        if np.any(steps <= 0):
-            k = int(np.argmax(steps <= 0)) + 1
-            raise InputFileError(
-                path, f"non-monotonic times on {topic} at t={(line.times[k] - origin) / 1e9:.3f} s"
-            )
-    grid = timelines[Topic.JOINT_STATES.value].times
-    if not complete:  # a cut file may end mid-sample: keep the samples every channel reached
-        for spec in TOPICS:
-            line = timelines.get(spec.topic.value)
-            if spec.per_sample and line is not None and len(line.times):
-                grid = grid[grid <= line.times[-1]]
-    if len(grid) == 0:
-        raise InputFileError(path, "no samples")
-    if len(grid) > 1:
-        steps = np.diff(grid) / 1e9
-        period = 1.0 / SAMPLE_RATE
-        if np.any(steps > GAP_FACTOR * period):
-            k = int(np.argmax(steps > GAP_FACTOR * period))
-            raise InputFileError(
-                path,
-                f"gap of {steps[k]:.3f} s at t={(grid[k] - origin) / 1e9:.3f} s on the sample grid",
-            )
-        rate = 1.0 / float(np.median(steps))
-        if abs(rate - SAMPLE_RATE) > RATE_TOLERANCE * SAMPLE_RATE:
-            raise InputFileError(path, f"sample rate {rate:.1f} Hz, expected {SAMPLE_RATE:g} Hz")
-    return grid
-
-
-def _sample_indices(path: Path, topic: str, line: _Timeline, grid: np.ndarray, origin: int):
-    """Where each grid time sits in ``line`` (its times are increasing); every one must."""
-    k = np.minimum(np.searchsorted(line.times, grid), max(len(line.times) - 1, 0))
-    found = line.times[k] == grid if len(line.times) else np.zeros(len(grid), dtype=bool)
-    if not found.all():
-        first = grid[int(np.argmin(found))]
-        raise InputFileError(
-            path,
-            f"{topic} has {int(found.sum())} of {len(grid)} samples "
-            f"(first missing at t={(first - origin) / 1e9:.3f} s)",
-        )
-    return k
 
 
 def _origin(path: Path, record: dict[str, str] | None) -> int:
@@ -251,8 +177,11 @@ def read_channels(path: str | Path, topics: Iterable[Topic]) -> AlignedChannels:
     """Open, validate and align one episode file (``*.mcap`` or ``*.mcap.partial``, complete or
     damaged), decoding the payloads of ``topics`` only; InputFileError names the file and the
     problem."""
-    path = Path(path)
-    chosen = frozenset(topics)
+    with gc_paused():
+        return _read(Path(path), frozenset(topics))
+
+
+def _read(path: Path, chosen: frozenset[Topic]) -> AlignedChannels:
     contents = read_contents(path)
     start = contents.metadata.get(START_RECORD)
     final = contents.metadata.get(FINAL_RECORD)
@@ -263,10 +192,11 @@ def read_channels(path: str | Path, topics: Iterable[Topic]) -> AlignedChannels:
         and not contents.damage
         and not path.name.endswith(PARTIAL_SUFFIX)
     )
-    _check_channels(path, contents)
-    timelines = _decode(path, contents, frozenset(t.value for t in chosen | {Topic.EVENTS}))
+    check_channels(path, contents)
+    decoded = (chosen - UNREAD_TOPICS) | {Topic.EVENTS}
+    timelines = _decode(path, contents, frozenset(t.value for t in decoded))
     origin = _origin(path, final or start)
-    grid = _grid(path, timelines, complete, origin)
+    grid = sample_grid(path, timelines, complete, origin)
     messages: dict[Topic, list[object]] = {}
     for spec in TOPICS:
         line = timelines.get(spec.topic.value)
@@ -275,7 +205,7 @@ def read_channels(path: str | Path, topics: Iterable[Topic]) -> AlignedChannels:
         )
         if line is None or not spec.per_sample or skipped:
             continue
-        k = _sample_indices(path, spec.topic.value, line, grid, origin)
+        k = sample_indices(path, spec.topic.value, line, grid, origin)
         if line.payloads is not None:
             messages[spec.topic] = [line.payloads[i] for i in k]
     events_line = timelines.get(Topic.EVENTS.value)
