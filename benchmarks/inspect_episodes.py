@@ -30,6 +30,7 @@ from mcap.stream_reader import StreamReader  # noqa: E402
 
 import recorder.aligned_channels  # noqa: E402
 import recorder.mcap_records  # noqa: E402
+from core.gc_pause import gc_paused  # noqa: E402
 from dataset.quality.inspection import inspect_data, inspect_signals  # noqa: E402
 from dataset.quality.recording_signals import from_recording  # noqa: E402
 from recorder.mcap_records import read_contents  # noqa: E402
@@ -55,7 +56,7 @@ def _without(gc_pause: bool = False, index_skip: bool = False):
 
 FULL, SELECTED = "full read", "selected read (vtb inspect)"
 BEFORE, GC_ON, STOCK = "before", "selected read, collector running", "selected, stock mcap reader"
-RECORDS = "MCAP records only (read_contents)"
+RECORDS = "MCAP records only (read_contents, the collector paused)"
 
 
 def _passes(folder: Path, files: list[Path]) -> dict[str, Callable[[], object]]:
@@ -77,13 +78,17 @@ def _passes(folder: Path, files: list[Path]) -> dict[str, Callable[[], object]]:
         with _without(index_skip=True):
             return selected()
 
+    def records() -> object:
+        with gc_paused():
+            return [read_contents(f) for f in files]
+
     return {
         BEFORE: before,
         FULL: full,
         SELECTED: selected,
         GC_ON: gc_on,
         STOCK: stock,
-        RECORDS: lambda: [read_contents(f) for f in files],
+        RECORDS: records,
     }
 
 

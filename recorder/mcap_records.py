@@ -18,8 +18,10 @@ MAX_RECORD = 256 * 1024 * 1024
 
 class _Reader(StreamReader):
     """mcap's stream reader, leaving the message index records (one per channel and chunk)
-    unparsed: nothing here uses them, and mcap parses their entries one by one in Python, a
-    quarter of reading a file. Their bytes still go through the data section's CRC."""
+    unparsed: nothing here uses them, and mcap parses their entries one by one in Python, about
+    a fifth of reading a file's records. Their bytes still go through the data section's CRC.
+    ``_read_record`` is mcap's own (pinned in pyproject.toml); were it renamed, the indexes
+    would be parsed again, nothing worse."""
 
     def _read_record(self, opcode: int, length: int):
         if opcode == Opcode.MESSAGE_INDEX:
