@@ -17,6 +17,7 @@ in its ``observation.state``; any other gets the joints alone.
 
 from __future__ import annotations
 
+import time
 from collections import deque
 from collections.abc import Callable
 
@@ -78,6 +79,11 @@ class SlowFastPolicy(CommandSource):
         self.encodes = 0
         """How many chunks the adapter encoded (one per chunk)."""
         self.backbone_calls = 0
+        self.backbone_seconds = 0.0
+        """Wall seconds spent in the backbone's ``predict_chunk`` (all chunks)."""
+        self.added_seconds = 0.0
+        """Wall seconds the policy adds on top: the chunk's preparation, its encoding and
+        every tick's residual (the refiner's or the adapter's added time)."""
         self._reset_state()
 
     def _reset_state(self) -> None:
@@ -132,7 +138,11 @@ class SlowFastPolicy(CommandSource):
                 self._wait += 1
                 return
             self._wait = 0
-            chunk = np.asarray(self.backbone.predict_chunk(self._observation(follower)))
+            observation = self._observation(follower)
+            start = time.perf_counter()
+            chunk = np.asarray(self.backbone.predict_chunk(observation))
+            called = time.perf_counter()
+            self.backbone_seconds += called - start
             self.backbone_calls += 1
             self._chunk = chunk[: self.horizon].astype(float)
             self._k = 0
@@ -145,9 +155,12 @@ class SlowFastPolicy(CommandSource):
                 self.encodes += 1
                 if self.force_update is ForceUpdate.CHUNK:
                     self._held_window = self._force_window()
+            self.added_seconds += time.perf_counter() - called
         action = self._chunk[self._k].copy()
         if self.adapter is not None:
+            start = time.perf_counter()
             action = self._refine(action)
+            self.added_seconds += time.perf_counter() - start
         q_des = np.clip(action[:7], self.lower, self.upper)
         self._command = JointCommand(q_des, float(np.clip(action[7], 0.0, 0.04)))
         self._k += 1

@@ -149,7 +149,10 @@ def _cmd_report(args: argparse.Namespace) -> int:
     from study.analysis.report import write_report
 
     against = None if args.against is None else tuple(args.against)
-    for path in write_report(args.files, args.out, against, args.scaling_figure):
+    written = write_report(
+        args.files, args.out, against, args.scaling_figure, backbones=args.backbones
+    )
+    for path in written:
         print(f"wrote {path}")
     return 0
 
@@ -310,6 +313,18 @@ def register(sub: argparse._SubParsersAction) -> None:
         metavar="PNG",
         help="also draw strict success against the number of plain demonstrations (recipe "
         "entries at two counts or more); must not exist",
+    )
+    p.add_argument(
+        "--backbones",
+        action="store_true",
+        help="instead of the study's tables, from vtb recipe's entries: per recipe, the "
+        "backbone x method table (the backbone alone, the VLA-Touch refiner, VT-Bridge per "
+        "--policy; task columns; strict k/n with Wilson 95%% and exact McNemar against the "
+        "same policy's backbone; average), each backbone's parameters, training time, "
+        "inference per chunk and the adapter's added time (n/a where the entries do not "
+        "record them), and the two-pool protocol (a claim shown only when the pooled test "
+        "has p < 0.05 and both pools of demonstrations, e.g. demo seeds 1000 and 3000, "
+        "point the same way)",
     )
     p.set_defaults(func=_cmd_report)
     p = sub.add_parser(

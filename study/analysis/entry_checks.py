@@ -68,16 +68,16 @@ def check_trial_files(
 
 
 def check_recipe_agreement(entries: Sequence[ResultEntry]) -> None:
-    """Entries of one recipe and task (its methods) share the recipe's one cost, and list the
-    same trial seeds, so the paired tests and the cost table read one run."""
-    first: dict[tuple[str, str], ResultEntry] = {}
+    """Entries of one recipe, backbone policy and task (its methods) share the recipe's one
+    cost, and list the same trial seeds, so the paired tests and the cost table read one run."""
+    first: dict[tuple[str, str, str], ResultEntry] = {}
     for e in entries:
         if e.recipe is None:
             continue
-        other = first.setdefault((e.recipe, e.task), e)
+        other = first.setdefault((e.recipe, e.policy, e.task), e)
         if other is e:
             continue
-        label = f"entry {e.method}/{e.task} of recipe {e.recipe}"
+        label = f"entry {e.method}/{e.task} of recipe {e.recipe} ({e.policy} backbone)"
         there = f"{other.method}'s in {other.source}"
         if e.cost is not None and other.cost is not None and dict(e.cost) != dict(other.cost):
             differ = sorted(k for k in {*e.cost, *other.cost} if e.cost.get(k) != other.cost.get(k))

@@ -9,11 +9,14 @@ from pathlib import Path
 
 from core.errors import ConfigError, OutputExistsError
 from core.run.atomic_file import write_text_atomic
+from study.analysis.backbone_table import policy_of, policy_order, render_backbones
 from study.analysis.entry_checks import require_costs
 from study.analysis.recipe_table import render_recipes
 from study.analysis.result_loader import load_result_entries
 from study.analysis.stats import mcnemar_exact, wilson_interval
 from study.analysis.task_columns import task_columns
+from study.analysis.two_pools import render_two_pools
+from study.training.backbones.registry import DEFAULT_POLICY
 
 TASK_ORDER = ["pump_bottle", "clean_whiteboard", "insert_plug", "flip_rocker_switch"]
 BASELINE = "backbone"
@@ -148,14 +151,30 @@ def render_report(entries: list[dict], against: tuple[str, ...] | None = None) -
     )
 
 
+def render_recipes_by_policy(recipes: list[dict]) -> str:
+    """The recipes' table per backbone policy (ACT's first, unheaded as before the policies),
+    so that two policies' entries of one recipe never share a cell."""
+    parts = []
+    for policy in policy_order(policy_of(e) for e in recipes):
+        mine = [e for e in recipes if policy_of(e) == policy]
+        head = "" if policy == DEFAULT_POLICY else f"## Backbone policy: {policy}\n\n"
+        parts.append(head + render_recipes(mine))
+    return "\n".join(parts)
+
+
 def write_report(
     paths: list[str | Path],
     out: str | Path,
     against: tuple[str, ...] | None = None,
     figure: str | Path | None = None,
+    *,
+    backbones: bool = False,
 ) -> list[Path]:
     """The tables into ``out`` and, with ``figure``, the demonstration-scaling figure; both
-    outputs and the entries are checked before either is written. Returns what was written."""
+    outputs and the entries are checked before either is written. With ``backbones``: the
+    backbones' table and the two-pool protocol over the recipe entries instead
+    (:mod:`study.analysis.backbone_table`, :mod:`study.analysis.two_pools`). Returns what was
+    written."""
     out = Path(out)
     for path in (out, figure):
         if path is not None and Path(path).exists():
@@ -163,6 +182,20 @@ def write_report(
     checked = load_result_entries(paths)
     require_costs(checked)  # the recipes' table has a cost row per recipe and task
     entries = [entry.as_dict() for entry in checked]
+    if backbones:
+        if against is not None or figure is not None:
+            raise ConfigError(
+                "--backbones pairs each method with its own backbone: give no --against or "
+                "--scaling-figure with it"
+            )
+        recipes = [e for e in entries if e.get("recipe")]
+        if not recipes:
+            raise ConfigError(
+                f"--backbones: none of the {len(entries)} entries names a recipe; the table "
+                "reads vtb recipe's results (OUT/results/TASK/*.json)"
+            )
+        text = render_backbones(recipes) + "\n" + render_two_pools(recipes)
+        return [write_text_atomic(out, text)]
     if against is not None:
         require_against(entries, against)
     if figure is not None:
@@ -173,10 +206,11 @@ def write_report(
     recipes = [e for e in entries if e.get("recipe")]
     text = render_report(plain, against) if plain else ""
     if recipes:  # collection recipes: their own table, paired with the same method at 50 demos
-        text += ("\n" if text else "") + render_recipes(recipes)
+        text += ("\n" if text else "") + render_recipes_by_policy(recipes)
     written = [write_text_atomic(out, text)]
     if figure is not None:
         from study.analysis.scaling_figure import plot_scaling
 
-        written.append(plot_scaling(recipes, Path(figure)))
+        acts = [e for e in recipes if policy_of(e) == DEFAULT_POLICY]
+        written.append(plot_scaling(acts, Path(figure)))
     return written

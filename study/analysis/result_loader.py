@@ -19,9 +19,13 @@ from types import MappingProxyType
 from core.errors import InputFileError
 from study.analysis.entry_checks import check_rates, check_recipe_agreement, check_trial_files
 from study.evaluation.eval_result import UNFINISHED
+from study.training.backbones.registry import BACKBONE_POLICIES, DEFAULT_POLICY
 from teleop.tasks.registry import TASKS
 
 REQUIRED = ("task", "method", "trials", "n_strict", "n_loose")
+
+BACKBONE_FIELDS = ("parameters", "train_seconds")
+"""What an entry may say of its backbone (an optional ``backbone`` object; null: not recorded)."""
 
 COST_FIELDS = (
     "demo_seconds",
@@ -44,6 +48,10 @@ class TrialRecord:
     duration: float | None = None
     file: str | None = None
     """As written: absolute, or relative to the JSON file's folder."""
+    chunk_seconds: float | None = None
+    """Mean wall s of one backbone chunk in the trial (None: not recorded)."""
+    added_seconds: float | None = None
+    """Mean wall s per chunk the method added to the backbone's (None: not recorded)."""
 
 
 @dataclass(frozen=True)
@@ -59,6 +67,10 @@ class ResultEntry:
     outcomes: tuple[TrialRecord, ...] = ()
     recipe: str | None = None
     cost: Mapping[str, float] | None = None
+    policy: str = DEFAULT_POLICY
+    """The backbone's lerobot policy type (entries written before it was recorded: ACT's)."""
+    backbone: Mapping[str, float | None] = field(default_factory=lambda: MappingProxyType({}))
+    """Its parameter count and training seconds, where the entry records them."""
     raw: Mapping[str, object] = field(default_factory=lambda: MappingProxyType({}))
     """The entry as read (other fields kept for the tables that want them)."""
 
@@ -78,6 +90,8 @@ class ResultEntry:
             "trials": self.trials,
             "n_strict": self.n_strict,
             "n_loose": self.n_loose,
+            "policy": self.policy,
+            "backbone": dict(self.backbone),
             "outcomes": [o.__dict__.copy() for o in self.outcomes],
         }
 
@@ -145,7 +159,11 @@ def _outcome(where: _Where, i: int, o: object) -> TrialRecord:
     file = o.get("file")
     if file is not None and (not isinstance(file, str) or not file):
         raise where.fail(f"{name}.file", f"must be a path, got {json.dumps(file)}")
-    return TrialRecord(seed, strict, loose, duration, file)
+    chunk, added = (
+        None if o.get(k) is None else _number(where, o[k], f"{name}.{k}")
+        for k in ("chunk_seconds", "added_seconds")
+    )
+    return TrialRecord(seed, strict, loose, duration, file, chunk, added)
 
 
 def _cost(where: _Where, value: object) -> Mapping[str, float]:
@@ -157,6 +175,19 @@ def _cost(where: _Where, value: object) -> Mapping[str, float]:
             "cost", f"has unknown {', '.join(unknown)}; known: {', '.join(COST_FIELDS)}"
         )
     return MappingProxyType({k: _number(where, v, f"cost.{k}") for k, v in value.items()})
+
+
+def _backbone(where: _Where, value: object) -> Mapping[str, float | None]:
+    if not isinstance(value, dict):
+        raise where.fail("backbone", f"must be an object, got {json.dumps(value)}")
+    unknown = sorted(set(value) - set(BACKBONE_FIELDS))
+    if unknown:
+        raise where.fail(
+            "backbone", f"has unknown {', '.join(unknown)}; known: {', '.join(BACKBONE_FIELDS)}"
+        )
+    return MappingProxyType(
+        {k: None if v is None else _number(where, v, f"backbone.{k}") for k, v in value.items()}
+    )
 
 
 def parse_entry(path: Path, index: int, item: object) -> ResultEntry:
@@ -206,8 +237,13 @@ def parse_entry(path: Path, index: int, item: object) -> ResultEntry:
     if recipe is not None and (not isinstance(recipe, str) or not recipe):
         raise where.fail("recipe", f"must be a non-empty string, got {json.dumps(recipe)}")
     cost = _cost(where, item["cost"]) if item.get("cost") is not None else None
+    policy = item.get("policy", DEFAULT_POLICY)
+    if not isinstance(policy, str) or policy not in BACKBONE_POLICIES:
+        known = ", ".join(BACKBONE_POLICIES.names())
+        raise where.fail("policy", f"{json.dumps(policy)} is unknown; known: {known}")
+    backbone = _backbone(where, item["backbone"]) if "backbone" in item else MappingProxyType({})
     return ResultEntry(
-        path, task, method, trials, n_strict, n_loose, outcomes, recipe, cost,
+        path, task, method, trials, n_strict, n_loose, outcomes, recipe, cost, policy, backbone,
         MappingProxyType(dict(item)),
     )  # fmt: skip
 
@@ -244,11 +280,13 @@ def load_result_entries(paths: list[str | Path]) -> list[ResultEntry]:
         seen_files[key_file] = p
         for index, item in enumerate(_read(p), start=1):
             entry = parse_entry(p, index, item)
-            key = (entry.recipe or "", entry.method, entry.task)
+            key = (entry.recipe or "", entry.method, entry.task, entry.policy)
             if key in origin:
                 recipe = f" of recipe {key[0]}" if key[0] else ""
+                policy = "" if entry.policy == DEFAULT_POLICY else f" ({entry.policy} backbone)"
                 raise InputFileError(
-                    p, f"entry {key[1]}/{key[2]}{recipe} given twice (also in {origin[key]})"
+                    p,
+                    f"entry {key[1]}/{key[2]}{recipe}{policy} given twice (also in {origin[key]})",
                 )
             origin[key] = p
             for trial in entry.outcomes:

@@ -28,6 +28,13 @@ class TrialOutcome:
     loose: bool
     duration: float
     file: str
+    # Measurements, not the outcome: a trial read back on resume is the same trial without them.
+    chunk_seconds: float | None = field(default=None, compare=False)
+    """Mean wall seconds of one backbone chunk in this trial (one torch thread); None when
+    not measured (a trial read back from its recording on resume, a policy without chunks)."""
+    added_seconds: float | None = field(default=None, compare=False)
+    """Mean wall seconds per chunk the method adds to the backbone's (the adapter's encoding
+    and residuals, the refiner's refinement); about 0 for the backbone alone."""
 
 
 @dataclass

@@ -113,8 +113,19 @@ def _trial(job: _Job, loaded: _Loaded, seed: int, path: Path) -> tuple[TrialOutc
         )
         summary = record_episode(episode, path, source=job.name, stop_when_strict=True)
     r = summary.result
-    outcome = TrialOutcome(seed, r.success_strict, r.success_loose, r.duration, str(summary.path))
-    return outcome, holder["policy"]
+    policy = holder["policy"]
+    outcome = TrialOutcome(
+        seed, r.success_strict, r.success_loose, r.duration, str(summary.path), *_timing(policy)
+    )
+    return outcome, policy
+
+
+def _timing(policy: CommandSource) -> tuple[float | None, float | None]:
+    """(backbone s, added s) per chunk of a slow-fast policy's trial; None without chunks."""
+    calls = getattr(policy, "backbone_calls", 0)
+    if not calls:
+        return None, None
+    return policy.backbone_seconds / calls, policy.added_seconds / calls
 
 
 def _recorded_outcome(seed: int, path: Path) -> TrialOutcome:

@@ -20,6 +20,8 @@ from pathlib import Path
 from core.errors import ConfigError, InputFileError
 from core.run.atomic_file import write_json_atomic
 from recorder.record import episode_id, episode_seed, record_many
+from study.analysis.result_loader import BACKBONE_FIELDS
+from study.methods.entry import BACKBONE_FOLDER
 from study.recipes.cost import RecipeCost, recording_cost
 from study.recipes.recipe import RESULTS, DemoRecipe
 from study.study_config import StudyConfig
@@ -105,12 +107,28 @@ def cell_name(recipe: DemoRecipe, policy: str) -> str:
     return recipe.name if policy == DEFAULT_POLICY else f"{recipe.name}-{policy}"
 
 
+def backbone_facts(backbone: Path) -> dict[str, float | None]:
+    """The backbone's parameter count and training wall seconds from its checkpoint's summary
+    (``BACKBONE_FIELDS``); None for what it does not record (a run trained before the count)."""
+    from dataset.backbones.lerobot_policy import SUMMARY
+
+    summary = backbone / SUMMARY
+    try:
+        data = json.loads(summary.read_text()) if summary.is_file() else {}
+    except (OSError, ValueError) as exc:
+        raise InputFileError(summary, f"unreadable ({exc})") from None
+    if not isinstance(data, dict):
+        raise InputFileError(summary, "not a backbone summary")
+    return {k: data.get(k) for k in BACKBONE_FIELDS}
+
+
 def write_entry(
     source: Path, folder: Path, recipe: str, cost: RecipeCost, policy: str = DEFAULT_POLICY
 ) -> Path:
-    """The study's entry in ``source`` with its recipe, cost and backbone policy type, into
-    ``folder`` (one file per recipe, policy and method); trial files are stored relative to
-    the new file's folder."""
+    """The study's entry in ``source`` with its recipe, cost, backbone policy type and the
+    backbone's size and training time (from ``backbone/`` beside ``source``), into ``folder``
+    (one file per recipe, policy and method); trial files are stored relative to the new
+    file's folder."""
     try:
         (entry,) = json.loads(source.read_text())
     except (OSError, ValueError) as exc:
@@ -124,6 +142,7 @@ def write_entry(
     entry["recipe"] = recipe
     entry["cost"] = cost.to_dict()
     entry["policy"] = policy
+    entry["backbone"] = backbone_facts(source.parent / BACKBONE_FOLDER)
     stem = recipe if policy == DEFAULT_POLICY else f"{recipe}-{policy}"
     target = folder / f"{stem}_{entry['method']}.json"
     write_json_atomic(target, [entry])

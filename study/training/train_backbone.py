@@ -20,6 +20,7 @@ from __future__ import annotations
 import json
 import shutil
 import tempfile
+import time
 from collections.abc import Callable, Collection
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
@@ -197,8 +198,13 @@ def _train(
 ) -> dict:
     policy, pre = model.policy, model.pre
     optimizer = make_optimizer(policy.parameters(), cfg.lr, 1e-4)
+    started = time.perf_counter()
+    # Wall seconds over every session of the run; unknown (None) for good once a session
+    # ran before the count existed.
+    before = (read_summary(out) or {}).get("train_seconds") if resume else 0.0
 
     def summarize(step: int, loss_value: float) -> dict:
+        spent = None if before is None else before + time.perf_counter() - started
         return {
             "steps": step,
             "steps_planned": cfg.steps,
@@ -211,6 +217,7 @@ def _train(
             "with_force": cfg.with_force,
             "chunk_size": cfg.chunk_size,
             "parameters": sum(p.numel() for p in policy.parameters()),
+            "train_seconds": spent,
             "train": asdict(cfg),
         }
 

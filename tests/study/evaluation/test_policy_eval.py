@@ -57,12 +57,16 @@ def test_eval_records_trials_and_encodes_each_chunk_once(adapter_run, tmp_path) 
         ticks = math.ceil(outcome.duration * 30 - 1e-9)
         assert policy.backbone_calls == math.ceil(ticks / 50)
         assert policy.encodes == policy.backbone_calls  # one encoding per chunk
+        # Each trial records its chunks' mean cost, the backbone's and the adapter's added.
+        assert outcome.chunk_seconds == policy.backbone_seconds / policy.backbone_calls
+        assert outcome.added_seconds == policy.added_seconds / policy.backbone_calls
+        assert outcome.chunk_seconds >= 0 and outcome.added_seconds > 0
     path = tmp_path / "eval.json"
     write_results([result], path)
     entry = json.loads(path.read_text())[0]
     assert entry["task"] == "pump_bottle" and entry["trials"] == 2
     assert {"n_strict", "n_loose", "sr_strict", "rho_sl", "outcomes"} <= set(entry)
-    assert entry["outcomes"][0]["seed"] == 900
+    assert entry["outcomes"][0]["seed"] == 900 and entry["outcomes"][0]["chunk_seconds"] >= 0
     with pytest.raises(OutputExistsError):
         evaluate(
             MethodRun(MethodName.VT_BRIDGE, HoldBackbone(50), adapter_run),
@@ -128,6 +132,7 @@ def test_train_backbone_gives_a_lerobot_checkpoint(exported, tmp_path) -> None:
         progress=False,
     )
     assert summary["inputs"] == ["observation.state", "observation.environment_state"]
+    assert summary["parameters"] > 0 and summary["train_seconds"] > 0
     backbone = make_backbone(f"lerobot:{out}")
     assert backbone.horizon == 50
     assert not any("wrench" in k or "effort" in k or "images" in k for k in backbone.input_keys)

@@ -60,3 +60,34 @@ def test_a_disturbed_recipe_has_its_own_pool_and_name() -> None:
     assert DemoRecipe.parse(25, None).name == "demos-25"
     with pytest.raises(ConfigError, match="at least 2"):
         DemoRecipe(1)
+
+
+def test_an_entry_carries_its_backbones_size_and_training_time(tmp_path: Path) -> None:
+    from study.recipes.cost import RecipeCost
+    from study.recipes.demo_recipe import write_entry
+
+    task = tmp_path / "cell" / TASK
+    (task / "trials").mkdir(parents=True)
+    outcome = {"seed": 100000, "strict": True, "loose": True, "duration": 1.0}
+    outcome |= {"file": "trials/t.mcap", "chunk_seconds": 0.04, "added_seconds": 0.001}
+    entry = {"task": TASK, "method": "vt-bridge", "trials": 1, "n_strict": 1, "n_loose": 1}
+    (task / "eval_vt-bridge.json").write_text(json.dumps([{**entry, "outcomes": [outcome]}]))
+    cost = RecipeCost(demo_seconds=10.0, episodes=2)
+    # A backbone trained before the training time was recorded: that field is null.
+    (task / "backbone").mkdir()
+    (task / "backbone" / "vtb_backbone.json").write_text(json.dumps({"parameters": 1234}))
+    path = write_entry(
+        task / "eval_vt-bridge.json", tmp_path / "results", "demos-2", cost, "diffusion"
+    )
+    (written,) = json.loads(path.read_text())
+    assert path.name == "demos-2-diffusion_vt-bridge.json" and written["policy"] == "diffusion"
+    assert written["backbone"] == {"parameters": 1234, "train_seconds": None}
+    assert written["outcomes"][0]["chunk_seconds"] == 0.04
+    summary = {"parameters": 1234, "train_seconds": 61.5, "steps": 2}
+    (task / "backbone" / "vtb_backbone.json").write_text(json.dumps(summary))
+    path.unlink()
+    path = write_entry(task / "eval_vt-bridge.json", tmp_path / "results", "demos-2", cost)
+    assert json.loads(path.read_text())[0]["backbone"] == {
+        "parameters": 1234,
+        "train_seconds": 61.5,
+    }
