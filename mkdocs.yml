@@ -43,6 +43,7 @@ nav:
       - Task by task: study-tasks.md
       - Corrections and DAgger: corrections.md
       - Collection recipes: recipes.md
+      - 'Backbones: ACT, diffusion, SmolVLA': backbones.md
       - Results files: results/study/README.md
   - A person at the leader: person-at-the-leader.md
   - When things go wrong: troubleshooting.md
