@@ -8,8 +8,9 @@ interval and the exact McNemar test over the pooled paired seeds, each seed pair
 own pool (pool 1's seed 100000 with pool 1's, never with pool 2's). The comparison is:
 
 - a method on a backbone (VT-Bridge, the refiner) against that backbone alone, same recipe;
-- a backbone trained on another recipe (disturbed data) against the same backbone on the plain
-  recipe of the same count (``demos-50``) from the same pool.
+- a backbone trained on disturbed demonstrations against the same backbone on the plain
+  recipe of the same count (``demos-50``) from the same pool (other families, DAgger's rounds,
+  make no claim of their own data here).
 
 The claim ("VT-Bridge lifts this backbone", "disturbed data lifts this backbone") is shown
 only when the pooled test is significant (p < ``ALPHA``) and every pool points the same way
@@ -39,6 +40,8 @@ from study.seeds import DEMO_SEED
 ALPHA = 0.05
 _POOL = re.compile(r"-seed(?P<seed>\d+)(?=-)")
 ITS_BACKBONE = "its backbone"
+DISTURBED = "disturb-"
+"""How a disturbed recipe's name starts (``study.recipes.recipe.DemoRecipe.kind``)."""
 CLAIMS = {MethodName.VT_BRIDGE: "VT-Bridge", MethodName.REFINER: "the VLA-Touch refiner"}
 """How a claim names a method (others by their table name)."""
 
@@ -108,12 +111,9 @@ def _verdict(pools: int, paired: list[tuple[int, int, int]], against: str | None
     return Verdict.SHOWN if significant and len(ways) == 1 and 0 not in ways else Verdict.NOT_SHOWN
 
 
-def _claim(method: str, family: str, won: int, lost: int) -> str:
+def _claim(method: str, won: int, lost: int) -> str:
     way = "lifts" if won >= lost else "lowers"
-    if method == MethodName.BACKBONE:
-        what = "disturbed data" if family.startswith("disturb") else f"{family}'s data"
-    else:
-        what = CLAIMS.get(method, method)
+    what = "disturbed data" if method == MethodName.BACKBONE else CLAIMS.get(method, method)
     return f"{what} {way} this backbone"
 
 
@@ -149,7 +149,7 @@ def pool_rows(entries: list[dict]) -> list[PoolRow]:
         counts = tuple((p, pools[p]["n_strict"], pools[p]["trials"]) for p in sorted(pools))
         verdict = _verdict(len(pools), paired, against)
         won, lost = sum(w for _, w, _ in paired), sum(lo for _, _, lo in paired)
-        claim = _claim(method, family, won, lost) if verdict is Verdict.SHOWN else None
+        claim = _claim(method, won, lost) if verdict is Verdict.SHOWN else None
         rows.append(
             PoolRow(task, policy, family, method, counts, against, tuple(paired), verdict, claim)
         )
@@ -158,11 +158,12 @@ def pool_rows(entries: list[dict]) -> list[PoolRow]:
 
 def _against(method: str, family: str) -> str | None:
     """What a row is compared with: its backbone alone for a method on one; for the backbone
-    on another recipe, the plain recipe of the same count; None for the plain backbone."""
+    on disturbed demonstrations, the plain recipe of the same count; None otherwise (the plain
+    backbone, or a family such as DAgger's rounds whose count is no demonstration count)."""
     if method != MethodName.BACKBONE:
         return ITS_BACKBONE
     name, count = family_and_count(family)
-    return f"{PLAIN}-{count}" if name != PLAIN and count else None
+    return f"{PLAIN}-{count}" if name.startswith(DISTURBED) and count else None
 
 
 def render_two_pools(entries: list[dict]) -> str:

@@ -133,6 +133,9 @@ def test_disturbed_data_is_compared_with_plain_data_of_the_same_pool(tmp_path) -
     assert row.claim == "disturbed data lifts this backbone"
     (plain,) = [r for r in rows if r.family == "demos-50"]
     assert plain.verdict is Verdict.NO_CLAIM and plain.pools == ((1000, 8, 20), (3000, 8, 20))
+    # A round of DAgger is no demonstration count: its backbone makes no claim of its data.
+    (dagger,) = _rows(tmp_path, [_entry("dagger-operator-r1", "backbone", better)])
+    assert dagger.against is None and dagger.verdict is Verdict.NO_CLAIM
 
 
 def test_each_policy_pairs_with_its_own_backbone_and_pools_stay_apart(tmp_path) -> None:
