@@ -37,6 +37,8 @@ def test_recipes_share_their_pool_write_costed_entries_and_resume(tmp_path: Path
     (entry,) = json.loads(written[1].read_text())
     assert entry["recipe"] == "demos-2" and entry["method"] == "vt-bridge"
     assert entry["cost"]["episodes"] == 2 and entry["cost"]["demo_seconds"] > 0
+    assert entry["policy"] == "act" and entry["backbone"]["parameters"] > 0
+    assert entry["backbone"]["train_seconds"] > 0 and entry["outcomes"][0]["added_seconds"] > 0
     trial = written[1].parent / entry["outcomes"][0]["file"]
     assert not Path(entry["outcomes"][0]["file"]).is_absolute() and trial.is_file()
     # A larger recipe reuses the pool's first episodes and records only the new one.

@@ -38,7 +38,7 @@ def test_interrupted_backbone_is_kept_refused_and_resumed(exported, tmp_path, ca
     assert stop.value.exit_code == 143 and "--resume" in str(stop.value)
     summary = read_summary(out)
     assert summary["finished"] is False and summary["steps"] == 2
-    assert summary["steps_planned"] == 500
+    assert summary["steps_planned"] == 500 and summary["train_seconds"] > 0
     assert not (tmp_path / "backbone.partial").exists()
     args = ["eval", "--task", "pump_bottle", "--backbone", f"lerobot:{out}", "--trials", "1"]
     args += ["--limit", "0.2", "--out", str(tmp_path / "t"), "--json", str(tmp_path / "e.json")]
@@ -53,6 +53,8 @@ def test_interrupted_backbone_is_kept_refused_and_resumed(exported, tmp_path, ca
         read_summary(out)["finished"]
         and json.loads((out / "vtb_backbone.json").read_text())["steps"] == 4
     )
+    # The training's wall time is summed over its sessions.
+    assert read_summary(out)["train_seconds"] > summary["train_seconds"]
 
 
 class _Killed(BaseException):
@@ -70,10 +72,13 @@ def test_a_run_killed_outright_resumes_from_its_last_kept_checkpoint(exported, t
         train_backbone(exported, out, cfg, progress=False, log=die)
     kept = read_summary(out)
     assert kept["steps"] == 4 and kept["finished"] is False
+    # A run from before the training time was recorded: its total stays unknown on resume.
+    del kept["train_seconds"]
+    (out / "vtb_backbone.json").write_text(json.dumps(kept))
     assert not (tmp_path / "backbone.partial").exists()
     lines: list[str] = []
     done = train_backbone(exported, out, cfg, progress=False, resume=True, log=lines.append)
-    assert done["finished"] and done["steps"] == 5
+    assert done["finished"] and done["steps"] == 5 and done["train_seconds"] is None
     assert lines == [f"{out}: resuming from step 4 of 5"], "no checkpoint logged after the last"
 
 
