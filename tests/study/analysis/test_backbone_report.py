@@ -215,3 +215,13 @@ def test_backbones_needs_recipe_entries_and_refuses_the_study_flags(tmp_path) ->
             backbones=True,
         )
     assert not (tmp_path / "r.md").exists()
+
+
+def test_the_recipes_table_keeps_each_policy_apart(tmp_path) -> None:
+    method, base = _wins(6, 0, 10, 4)
+    entries = [_entry(DISTURB, "backbone", base), _entry(DISTURB, "backbone", method, "diffusion")]
+    out = tmp_path / "recipes.md"
+    write_report(_files(tmp_path, entries), out)
+    act, diffusion = out.read_text().split("## Backbone policy: diffusion")
+    assert "10/20" in act and "16/20" not in act
+    assert "16/20" in diffusion and "10/20" not in diffusion
