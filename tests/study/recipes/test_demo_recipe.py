@@ -37,6 +37,8 @@ def test_recipes_share_their_pool_write_costed_entries_and_resume(tmp_path: Path
     (entry,) = json.loads(written[1].read_text())
     assert entry["recipe"] == "demos-2" and entry["method"] == "vt-bridge"
     assert entry["cost"]["episodes"] == 2 and entry["cost"]["demo_seconds"] > 0
+    assert entry["policy"] == "act" and entry["backbone"]["parameters"] > 0
+    assert entry["backbone"]["train_seconds"] > 0 and entry["outcomes"][0]["added_seconds"] > 0
     trial = written[1].parent / entry["outcomes"][0]["file"]
     assert not Path(entry["outcomes"][0]["file"]).is_absolute() and trial.is_file()
     # A larger recipe reuses the pool's first episodes and records only the new one.
@@ -60,3 +62,34 @@ def test_a_disturbed_recipe_has_its_own_pool_and_name() -> None:
     assert DemoRecipe.parse(25, None).name == "demos-25"
     with pytest.raises(ConfigError, match="at least 2"):
         DemoRecipe(1)
+
+
+def test_an_entry_carries_its_backbones_size_and_training_time(tmp_path: Path) -> None:
+    from study.recipes.cost import RecipeCost
+    from study.recipes.demo_recipe import write_entry
+
+    task = tmp_path / "cell" / TASK
+    (task / "trials").mkdir(parents=True)
+    outcome = {"seed": 100000, "strict": True, "loose": True, "duration": 1.0}
+    outcome |= {"file": "trials/t.mcap", "chunk_seconds": 0.04, "added_seconds": 0.001}
+    entry = {"task": TASK, "method": "vt-bridge", "trials": 1, "n_strict": 1, "n_loose": 1}
+    (task / "eval_vt-bridge.json").write_text(json.dumps([{**entry, "outcomes": [outcome]}]))
+    cost = RecipeCost(demo_seconds=10.0, episodes=2)
+    # A backbone trained before the training time was recorded: that field is null.
+    (task / "backbone").mkdir()
+    (task / "backbone" / "vtb_backbone.json").write_text(json.dumps({"parameters": 1234}))
+    path = write_entry(
+        task / "eval_vt-bridge.json", tmp_path / "results", "demos-2", cost, "diffusion"
+    )
+    (written,) = json.loads(path.read_text())
+    assert path.name == "demos-2-diffusion_vt-bridge.json" and written["policy"] == "diffusion"
+    assert written["backbone"] == {"parameters": 1234, "train_seconds": None}
+    assert written["outcomes"][0]["chunk_seconds"] == 0.04
+    summary = {"parameters": 1234, "train_seconds": 61.5, "steps": 2}
+    (task / "backbone" / "vtb_backbone.json").write_text(json.dumps(summary))
+    path.unlink()
+    path = write_entry(task / "eval_vt-bridge.json", tmp_path / "results", "demos-2", cost)
+    assert json.loads(path.read_text())[0]["backbone"] == {
+        "parameters": 1234,
+        "train_seconds": 61.5,
+    }
