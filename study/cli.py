@@ -107,8 +107,16 @@ def _cmd_eval(args: argparse.Namespace) -> int:
     try:
         with executor:
             method = _eval_method(args, backbone)
-            keep_trial_settings(out, args.task, method.table_name, stored, args.resume)
-            result = evaluate(method, settings, on_trial=show, on_progress=keep, executor=executor)
+            result = evaluate(
+                method,
+                settings,
+                on_trial=show,
+                on_progress=keep,
+                executor=executor,
+                on_start=lambda: keep_trial_settings(
+                    out, args.task, method.table_name, stored, args.resume
+                ),
+            )
     except KeyboardInterrupt as exc:
         kept = "no trial finished"
         if done[0]:

@@ -187,6 +187,7 @@ def evaluate(
     on_progress: Callable[[EvalResult], None] | None = None,
     log: Callable[[str], None] = print,
     executor: Executor | None = None,
+    on_start: Callable[[], None] | None = None,
 ) -> EvalResult:
     """Run ``settings.trials`` trials of ``method``, each recorded into ``settings.out``.
 
@@ -197,12 +198,16 @@ def evaluate(
     removed (and ``log``ged) and the trial run again. ``on_progress`` gets the result so far
     (seed order) after every trial, so a caller can keep it. Trials run here stop on SIGINT or
     SIGTERM once the trial under way is recorded and passed on, raising ``Interrupted``.
+    ``on_start`` runs once the method and its runs are checked and ``out`` exists, before any
+    trial (a caller keeps its settings there then, not beside a refused method).
     """
     s = settings
     s.check()
     job = _job_of(method, s)
     loaded = _Loaded.of(job, method.backbone)  # also checks the run before any trial
     s.out.mkdir(parents=True, exist_ok=True)
+    if on_start is not None:
+        on_start()
     trials = [
         (s.seed + i, s.out / f"{episode_id(s.task, s.seed + i)}_{job.name}.mcap")
         for i in range(s.trials)

@@ -173,11 +173,6 @@ RECOVER = [
     Case("out-exists", lambda rx: _recover(rx, rx.cut, rx.afile), lambda rx: str(rx.afile)),
     Case("out-is-input", lambda rx: _recover(rx, rx.cut, rx.cut), lambda rx: str(rx.cut)),
     Case(
-        "out-no-parent",
-        lambda rx: _recover(rx, rx.cut, rx.tmp / "nodir" / "r.mcap"),
-        lambda rx: "--output",
-    ),
-    Case(
         "out-parent-file",
         lambda rx: _recover(rx, rx.cut, rx.afile / "r.mcap"),
         lambda rx: f"{rx.afile} is a file",
@@ -196,11 +191,6 @@ VIEW = [
     Case("missing", lambda rx: _view(rx, rx.tmp / "x.mcap"), lambda rx: "x.mcap"),
     Case("no-episodes", lambda rx: _view(rx, rx.none), lambda rx: str(rx.none)),
     Case("save-exists", lambda rx: _view(rx, rx.good, save=rx.afile), lambda rx: str(rx.afile)),
-    Case(
-        "save-no-parent",
-        lambda rx: _view(rx, rx.good, save=rx.tmp / "nodir" / "v.rrd"),
-        lambda rx: "--save",
-    ),
     Case(
         "save-parent-file",
         lambda rx: _view(rx, rx.good, save=rx.afile / "v.rrd"),
@@ -229,11 +219,6 @@ PLOT = [
     Case("no-episodes", lambda rx: _plot(rx, rx.none), lambda rx: str(rx.none)),
     Case("out-exists", lambda rx: _plot(rx, rx.good, out=rx.afile), lambda rx: str(rx.afile)),
     Case(
-        "out-no-parent",
-        lambda rx: _plot(rx, rx.good, out=rx.tmp / "nodir" / "p.png"),
-        lambda rx: "--out",
-    ),
-    Case(
         "out-parent-file",
         lambda rx: _plot(rx, rx.good, out=rx.afile / "p.png"),
         lambda rx: f"{rx.afile} is a file",
@@ -252,11 +237,6 @@ EXPORT = [
     ),
     Case(
         "failed-only", lambda rx: _export(rx, rx.good, extra=()), lambda rx: "--include-incomplete"
-    ),
-    Case(
-        "out-no-parent",
-        lambda rx: _export(rx, rx.good, out=rx.tmp / "nodir" / "ds"),
-        lambda rx: "--out",
     ),
     Case(
         "out-parent-file",

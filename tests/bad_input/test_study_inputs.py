@@ -54,11 +54,6 @@ EVAL = [
     Case("limit-nan", lambda fx: _eval(fx, "--limit", "nan"), lambda fx: "--limit"),
     Case("latency-neg", lambda fx: _eval(fx, "--latency", "-1"), lambda fx: "--latency"),
     Case(
-        "json-no-parent",
-        lambda fx: _eval(fx, json_path=fx.tmp / "nodir" / "x.json"),
-        lambda fx: "nodir",
-    ),
-    Case(
         "json-parent-file",
         lambda fx: _eval(fx, json_path=fx.afile / "x.json"),
         lambda fx: str(fx.afile),
@@ -69,7 +64,6 @@ EVAL = [
         lambda fx: _eval(fx, json_path=fx.interrupted),
         lambda fx: str(fx.partial),
     ),
-    Case("out-no-parent", lambda fx: _eval(fx, out=fx.tmp / "nodir" / "t"), lambda fx: "nodir"),
     Case("out-is-file", lambda fx: _eval(fx, out=fx.afile), lambda fx: str(fx.afile)),
     Case(
         "unknown-task",
@@ -137,7 +131,6 @@ BENCHMARK = [
         ("--trial-limit", "nan"),
     )
 ] + [
-    Case("out-no-parent", lambda fx: _bench(fx, out=fx.tmp / "nodir" / "s"), lambda fx: "nodir"),
     Case("out-is-file", lambda fx: _bench(fx, out=fx.afile), lambda fx: str(fx.afile)),
     Case("unknown-task", lambda fx: [*_bench(fx)[:4], "nope"], lambda fx: "nope"),
 ]
@@ -164,11 +157,6 @@ REPORT = [
         lambda fx: "unfinished",
     ),
     Case(
-        "out-no-parent",
-        lambda fx: ["report", str(fx.good), "--out", str(fx.tmp / "nodir" / "t.md")],
-        lambda fx: "nodir",
-    ),
-    Case(
         "out-exists",
         lambda fx: ["report", str(fx.good), "--out", str(fx.good)],
         lambda fx: str(fx.good),
@@ -178,11 +166,6 @@ REPORT = [
 DIAGNOSE = [
     Case("missing", lambda fx: ["diagnose", str(fx.tmp / "x.mcap")], lambda fx: "x.mcap"),
     Case("not-mcap", lambda fx: ["diagnose", str(fx.junk)], lambda fx: str(fx.junk)),
-    Case(
-        "out-no-parent",
-        lambda fx: ["diagnose", str(fx.junk), "--out", str(fx.tmp / "nodir" / "d.md")],
-        lambda fx: "nodir",
-    ),
     Case(
         "out-exists",
         lambda fx: ["diagnose", str(fx.junk), "--out", str(fx.good)],

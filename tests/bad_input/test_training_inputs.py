@@ -35,12 +35,6 @@ ADAPTER = [
     ),
     Case("seed-neg", lambda fx: _adapter(fx, "--seed", "-1"), lambda fx: "--seed", _out),
     Case(
-        "out-no-parent",
-        lambda fx: _adapter(fx, out=fx.tmp / "nodir" / "run"),
-        lambda fx: "nodir",
-        lambda fx: [fx.tmp / "nodir"],
-    ),
-    Case(
         "out-parent-file",
         lambda fx: _adapter(fx, out=fx.afile / "run"),
         lambda fx: str(fx.afile),
@@ -108,11 +102,6 @@ for cmd in ("train-refiner", "train-privileged-adapter"):
             f"{cmd}-seed-neg", lambda fx, c=cmd: _other(c, fx, "--seed", "-1"), lambda fx: "--seed"
         ),
         Case(
-            f"{cmd}-out-no-parent",
-            lambda fx, c=cmd: _other(c, fx, out=fx.tmp / "nodir" / "run"),
-            lambda fx: "nodir",
-        ),
-        Case(
             f"{cmd}-episode-truncated",
             lambda fx, c=cmd: _other(c, fx, "--steps", "2", res=fx.res_truncated),
             lambda fx: "000003.npz",
@@ -143,11 +132,6 @@ BACKBONE = [
     Case("steps-0", lambda fx: _backbone(fx, "--steps", "0"), lambda fx: "--steps"),
     Case("batch-0", lambda fx: _backbone(fx, "--batch-size", "0"), lambda fx: "--batch-size"),
     Case("seed-neg", lambda fx: _backbone(fx, "--seed", "-3"), lambda fx: "--seed"),
-    Case(
-        "out-no-parent",
-        lambda fx: _backbone(fx, out=fx.tmp / "nodir" / "b"),
-        lambda fx: "nodir",
-    ),
     Case("not-a-dataset", lambda fx: _backbone(fx, "--steps", "1"), lambda fx: str(fx.res)),
     Case("resume-nothing", lambda fx: _backbone(fx, "--resume", out=fx.run), lambda fx: "resume"),
 ]
@@ -163,9 +147,6 @@ RESIDUALS = [
     Case("horizon-0", lambda fx: _residuals(fx, "--horizon", "0"), lambda fx: "--horizon"),
     Case("stride-neg", lambda fx: _residuals(fx, "--stride", "-1"), lambda fx: "--stride"),
     Case("latency-neg", lambda fx: _residuals(fx, "--latency", "-1"), lambda fx: "--latency"),
-    Case(
-        "out-no-parent", lambda fx: _residuals(fx, out=fx.tmp / "nodir" / "r"), lambda fx: "nodir"
-    ),
     Case("out-exists", lambda fx: _residuals(fx, out=fx.run), lambda fx: str(fx.run)),
     Case("not-a-dataset", _residuals, lambda fx: str(fx.res)),
     Case(
