@@ -8,6 +8,14 @@
    ``ForceUpdate.CHUNK`` (a diagnostic) the window is the one read at the chunk's start.
 4. After H ticks the backbone runs again; backbone and adapter never run at the same time.
 
+A backbone call is one long step of the control loop. With ``prefetch_ticks`` P > 0 the next
+chunk is asked for P ticks before the current one ends, from that tick's observation, in a
+thread of its own, and taken at the chunk's end: the loop goes on commanding the current chunk
+meanwhile and waits only when the backbone needs more than P ticks (P / 30 s). The chunk is
+taken at a fixed tick whatever the wall clock says, so a seed still fixes an episode; the
+price is a chunk planned from an observation P ticks old (the first chunk is still asked for
+at once).
+
 It drives the follower through teleop's ``CommandSource`` interface and sees only what a real
 policy would: measured joints, estimated external torques or wrench, the visible scene
 (with perception noise) and, if the backbone asks, the cameras. A backbone whose state
@@ -20,6 +28,7 @@ from __future__ import annotations
 import time
 from collections import deque
 from collections.abc import Callable
+from concurrent.futures import Future, ThreadPoolExecutor
 
 import numpy as np
 import torch
@@ -39,6 +48,17 @@ CONTROL_RATE = 30.0
 """Hz, the execution rate of the paper (and of the recorded demonstrations)."""
 
 
+_PREFETCHER: list[ThreadPoolExecutor] = []
+
+
+def _prefetcher() -> ThreadPoolExecutor:
+    """The process's one thread for prefetched chunks (policies of successive trials share
+    it; one chunk is under way at a time)."""
+    if not _PREFETCHER:
+        _PREFETCHER.append(ThreadPoolExecutor(1, thread_name_prefix="vtb-backbone"))
+    return _PREFETCHER[0]
+
+
 class SlowFastPolicy(CommandSource):
     def __init__(
         self,
@@ -54,6 +74,7 @@ class SlowFastPolicy(CommandSource):
         cameras: Callable[[], dict[str, np.ndarray]] | None = None,
         name: str = "vt-bridge",
         force_update: ForceUpdate = ForceUpdate.TICK,
+        prefetch_ticks: int = 0,
     ) -> None:
         self.backbone, self.adapter = backbone, adapter
         self.force_update = ForceUpdate(force_update)
@@ -74,6 +95,14 @@ class SlowFastPolicy(CommandSource):
                 f"backbone {backbone.id} predicts {backbone.horizon} steps; the "
                 f"adapter refines chunks of {self.horizon}"
             )
+        if not 0 <= prefetch_ticks < self.horizon:
+            raise ConfigError(
+                f"--prefetch must be 0 .. {self.horizon - 1} ticks (the chunk has "
+                f"{self.horizon}), got {prefetch_ticks}"
+            )
+        if prefetch_ticks and latency_ticks:
+            raise ConfigError("give --latency or --prefetch, not both")
+        self.prefetch_ticks = prefetch_ticks
         window = adapter.cfg.window if adapter is not None else 1
         self.forces: deque[np.ndarray] = deque(maxlen=window)
         self.encodes = 0
@@ -95,6 +124,7 @@ class SlowFastPolicy(CommandSource):
         self._k = 0
         self._wait = 0
         self._command: JointCommand | None = None
+        self._pending: Future | None = None
         self.forces.clear()
 
     def reset(self, follower: FollowerReadout) -> None:
@@ -138,11 +168,13 @@ class SlowFastPolicy(CommandSource):
                 self._wait += 1
                 return
             self._wait = 0
-            observation = self._observation(follower)
-            start = time.perf_counter()
-            chunk = np.asarray(self.backbone.predict_chunk(observation))
+            if self._pending is not None:
+                chunk, seconds = self._pending.result()
+                self._pending = None
+            else:
+                chunk, seconds = self._predict(self._observation(follower))
             called = time.perf_counter()
-            self.backbone_seconds += called - start
+            self.backbone_seconds += seconds
             self.backbone_calls += 1
             self._chunk = chunk[: self.horizon].astype(float)
             self._k = 0
@@ -156,6 +188,9 @@ class SlowFastPolicy(CommandSource):
                 if self.force_update is ForceUpdate.CHUNK:
                     self._held_window = self._force_window()
             self.added_seconds += time.perf_counter() - called
+        if self.prefetch_ticks and self._k == self.horizon - self.prefetch_ticks:
+            # The observation (cameras included) is read here, in the loop's thread.
+            self._pending = _prefetcher().submit(self._predict, self._observation(follower))
         action = self._chunk[self._k].copy()
         if self.adapter is not None:
             start = time.perf_counter()
@@ -164,6 +199,13 @@ class SlowFastPolicy(CommandSource):
         q_des = np.clip(action[:7], self.lower, self.upper)
         self._command = JointCommand(q_des, float(np.clip(action[7], 0.0, 0.04)))
         self._k += 1
+
+    @torch.inference_mode()  # per thread: the prefetching thread needs its own
+    def _predict(self, observation: dict) -> tuple[np.ndarray, float]:
+        """The backbone's chunk for ``observation`` and the wall seconds it took."""
+        start = time.perf_counter()
+        chunk = np.asarray(self.backbone.predict_chunk(observation))
+        return chunk, time.perf_counter() - start
 
     def prepare_chunk(self, chunk: np.ndarray) -> np.ndarray:
         """Hook for a chunk-level baseline: (H, dim) in, (H, dim) out; the identity here.

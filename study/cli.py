@@ -54,6 +54,10 @@ def _cmd_eval(args: argparse.Namespace) -> int:
     require_positive("--limit", args.limit)
     if args.latency < 0:
         raise ConfigError(f"--latency must be 0 or more, got {args.latency}")
+    if args.prefetch < 0:
+        raise ConfigError(f"--prefetch must be 0 or more, got {args.prefetch}")
+    if args.prefetch and args.latency:
+        raise ConfigError("give --latency or --prefetch, not both")
     if args.method:
         require_plain_name("--method", args.method)
     chosen = [args.adapter, args.refiner, args.privileged_adapter, args.expert_at_contact or None]
@@ -98,6 +102,7 @@ def _cmd_eval(args: argparse.Namespace) -> int:
         args.seed,
         out,
         latency_ticks=args.latency,
+        prefetch_ticks=args.prefetch,
         max_duration=args.limit,
         workers=args.workers,
         resume=args.resume,
@@ -247,6 +252,15 @@ def register(sub: argparse._SubParsersAction) -> None:
         f"{MethodName.PRIVILEGED} or {MethodName.EXPERT_AT_CONTACT})",
     )
     p.add_argument("--latency", type=int, default=0, help="backbone latency in 30 Hz ticks")
+    p.add_argument(
+        "--prefetch",
+        type=int,
+        default=0,
+        metavar="TICKS",
+        help="ask for the next chunk this many 30 Hz ticks before the current one ends, in a "
+        "thread beside the control loop, so that a slow backbone does not stall it (default 0: "
+        "at the chunk's end, inline)",
+    )
     p.add_argument(
         "--force-update",
         choices=[f.value for f in ForceUpdate],

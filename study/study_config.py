@@ -63,7 +63,9 @@ class StudyConfig:
         if self.demo_seed < 0:
             raise ConfigError(f"--demo-seed must be non-negative, got {self.demo_seed}")
         require_clear_of_evaluation(
-            f"--demo-seed {self.demo_seed} with --demos {self.demos}", self.demo_seed, self.demos,
+            f"--demo-seed {self.demo_seed} with --demos {self.demos}",
+            self.demo_seed,
+            self.demos,
             kind="demonstration",
         )
         if MethodName.CORRECTIONS in self.methods:

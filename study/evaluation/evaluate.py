@@ -55,6 +55,7 @@ class _Job:
     name: str
     latency_ticks: int
     max_duration: float
+    prefetch_ticks: int = 0
 
     @property
     def entry(self) -> Method:
@@ -101,6 +102,7 @@ def _trial(job: _Job, loaded: _Loaded, seed: int, path: Path) -> tuple[TrialOutc
             job.latency_ticks,
             job.name,
             config,
+            prefetch_ticks=job.prefetch_ticks,
         )
         holder["policy"] = job.entry.build(ctx)
         return holder["policy"]
@@ -176,6 +178,7 @@ def _job_of(method: MethodRun, s: EvalSettings) -> _Job:
         method.table_name,
         s.latency_ticks,
         s.max_duration,
+        s.prefetch_ticks,
     )
 
 
@@ -205,6 +208,11 @@ def evaluate(
     s.check()
     job = _job_of(method, s)
     loaded = _Loaded.of(job, method.backbone)  # also checks the run before any trial
+    if s.prefetch_ticks >= loaded.backbone.horizon:
+        raise ConfigError(
+            f"--prefetch must be less than the chunk's {loaded.backbone.horizon} ticks, got "
+            f"{s.prefetch_ticks}"
+        )
     s.out.mkdir(parents=True, exist_ok=True)
     if on_start is not None:
         on_start()

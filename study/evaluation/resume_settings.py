@@ -34,6 +34,7 @@ def eval_settings(args: argparse.Namespace, backbone_id: str) -> dict:
         "--method": args.method,
         "--seed": args.seed,
         "--latency": args.latency,
+        "--prefetch": args.prefetch,
         "--limit": args.limit,
         "--force-update": args.force_update,
         "--out": str(Path(args.out).resolve()),

@@ -49,6 +49,9 @@ class EvalSettings:
     out: Path
     latency_ticks: int = 0
     """Backbone latency in 30 Hz ticks."""
+    prefetch_ticks: int = 0
+    """30 Hz ticks before a chunk's end at which the next is asked for, in a thread
+    (``adapter.policy``); 0: at the end, inline."""
     max_duration: float = TRIAL_LIMIT
     """s per trial."""
     workers: int = 1
@@ -64,3 +67,5 @@ class EvalSettings:
         require_positive("--limit", self.max_duration)
         if self.latency_ticks < 0:
             raise ConfigError(f"--latency must be 0 or more, got {self.latency_ticks}")
+        if self.prefetch_ticks < 0:
+            raise ConfigError(f"--prefetch must be 0 or more, got {self.prefetch_ticks}")

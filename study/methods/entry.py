@@ -69,6 +69,8 @@ class TrialContext:
     name: str
     """The name in the tables, and the recording's source."""
     config: TeleopConfig
+    prefetch_ticks: int = 0
+    """Ticks before a chunk's end at which the next is asked for (``adapter.policy``)."""
 
     def policy_kwargs(self) -> dict[str, Any]:
         """The keyword arguments every slow-fast policy takes."""
@@ -79,6 +81,7 @@ class TrialContext:
             seed=self.seed,
             space=self.space,
             latency_ticks=self.latency_ticks,
+            prefetch_ticks=self.prefetch_ticks,
             name=self.name,
         )
 

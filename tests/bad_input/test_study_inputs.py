@@ -53,6 +53,18 @@ EVAL = [
     Case("limit-0", lambda fx: _eval(fx, "--limit", "0"), lambda fx: "--limit"),
     Case("limit-nan", lambda fx: _eval(fx, "--limit", "nan"), lambda fx: "--limit"),
     Case("latency-neg", lambda fx: _eval(fx, "--latency", "-1"), lambda fx: "--latency"),
+    Case("prefetch-neg", lambda fx: _eval(fx, "--prefetch", "-1"), lambda fx: "--prefetch"),
+    Case(
+        "prefetch-past-chunk",
+        lambda fx: _eval(fx, "--prefetch", "50"),
+        lambda fx: "--prefetch",
+        lambda fx: [fx.tmp / "trials"],
+    ),
+    Case(
+        "prefetch-and-latency",
+        lambda fx: _eval(fx, "--prefetch", "3", "--latency", "2"),
+        lambda fx: "--prefetch",
+    ),
     Case(
         "json-parent-file",
         lambda fx: _eval(fx, json_path=fx.afile / "x.json"),

@@ -84,6 +84,20 @@ def test_backbone_alone_holds_still(tmp_path) -> None:
     assert np.abs(ep.q_des - ep.q_des[0]).max() < 1e-3
 
 
+def test_a_prefetched_vt_bridge_trial_is_the_same_twice(adapter_run, tmp_path) -> None:
+    """With ``--prefetch`` the chunks come from a thread; the seed still fixes the trial."""
+
+    def run(out: str):
+        settings = EvalSettings(
+            "pump_bottle", 1, 920, tmp_path / out, max_duration=2.0, prefetch_ticks=20
+        )
+        return evaluate(MethodRun(MethodName.VT_BRIDGE, HoldBackbone(50), adapter_run), settings)
+
+    a, b = (read_episode(r.outcomes[0].file, images=False) for r in (run("a"), run("b")))
+    np.testing.assert_array_equal(a.q_des, b.q_des)
+    assert len(a.q_des) == len(b.q_des) > 50  # past the first chunk's end
+
+
 def test_eval_resumes_past_recorded_trials_but_not_partial_ones(tmp_path) -> None:
     def run(trials: int, resume: bool):
         settings = EvalSettings(
