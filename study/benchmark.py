@@ -74,6 +74,8 @@ class TaskStudy:
             self.executor,
             self.log,
             policy=c.policy,
+            init=c.init,
+            peft=c.peft,
         )
 
 

@@ -34,7 +34,7 @@ from study.evaluation.settings import TRIAL_LIMIT, EvalSettings, MethodRun
 from study.methods.names import MethodName
 from study.methods.registry import STUDY_METHODS
 from study.recipes import cli as recipes_cli
-from study.recipes.cli import add_pool_arguments
+from study.recipes.cli import add_pool_arguments, require_pool_init
 from study.study_config import StudyConfig
 from study.training import cli as train_cli
 from teleop.tasks.registry import TASKS
@@ -200,7 +200,10 @@ def _cmd_benchmark(args: argparse.Namespace) -> int:
         correction_episodes=args.correction_episodes,
         policy=args.policy,
         demo_seed=args.demo_seed,
+        init=args.init,
+        peft=args.peft,
     )
+    require_pool_init(cfg)
     require_demo_room("--demos", cfg.demos, len(cfg.tasks), Path(args.out))
     from dataset.torch_threads import use_torch_threads
     from study.benchmark import run_study

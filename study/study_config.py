@@ -40,6 +40,17 @@ class StudyConfig:
     """The backbone's lerobot policy type (``vtb train-backbone --policy``)."""
     demo_seed: int = DEMO_SEED
     """The first demonstration's seed: another pool of demonstrations starts elsewhere."""
+    init: str | None = None
+    """A pretrained checkpoint the backbone starts from (``vtb train-backbone --init``)."""
+    peft: bool = False
+    """The backbone fine-tunes ``init`` through LoRA (``vtb train-backbone --peft``)."""
+
+    @property
+    def backbone_label(self) -> str:
+        """The backbone in folder and file names: its policy type, and how it was started
+        (``-init``: all of a pretrained checkpoint fine-tuned; ``-lora``: its LoRA adapters)."""
+        how = "" if self.init is None else ("-lora" if self.peft else "-init")
+        return f"{self.policy}{how}"
 
     def __post_init__(self) -> None:
         unknown = [m for m in self.methods if m not in STUDY_METHODS]
@@ -60,6 +71,10 @@ class StudyConfig:
         ):
             require_positive(flag, value)
         BACKBONE_POLICIES.require(self.policy)
+        if self.peft and self.init is None:
+            raise ConfigError(
+                "--peft fine-tunes a pretrained checkpoint: give --init PRETRAINED_DIR"
+            )
         if self.demo_seed < 0:
             raise ConfigError(f"--demo-seed must be non-negative, got {self.demo_seed}")
         require_clear_of_evaluation(

@@ -10,6 +10,7 @@ from tests.recorder.helpers import record_short
 
 UNTIL_CONTACT = TeleopConfig(max_duration=6.5, camera=CameraConfig(width=64, height=48))
 """Long enough for the pump's contact phase to start (around 4.5 s), still short."""
+PLUG_SHORT = TeleopConfig(max_duration=2.0, camera=CameraConfig(width=64, height=48))
 
 
 @pytest.fixture(scope="session")
@@ -30,4 +31,16 @@ def exported(recordings, tmp_path_factory) -> Path:
         log=lambda line: None,
         progress=False,
     )
+    return root
+
+
+@pytest.fixture(scope="session")
+def exported_plug(tmp_path_factory) -> Path:
+    """An export of another task (one short insert_plug episode): its scene state differs
+    from the pump's."""
+    folder = tmp_path_factory.mktemp("plug_mcaps")
+    mcap = folder / "insert_plug_000001.mcap"
+    record_short(mcap, task="insert_plug", seed=1, config=PLUG_SHORT)
+    root = tmp_path_factory.mktemp("plug_ds") / "root"
+    export([mcap], root, include_incomplete=True, log=lambda line: None, progress=False)
     return root

@@ -7,7 +7,9 @@ A policy that reads a window of observations (lerobot's ``observation_delta_indi
 the diffusion policy's ``n_obs_steps``) is given the current one repeated, as lerobot's own
 ``select_action`` fills its queue at the first step. The layout of ``observation.state``
 comes from ``vtb_backbone.json`` (written by ``vtb train-backbone``) when present, else from
-its size (``dataset.force_state``).
+its size (``dataset.force_state``). A LoRA fine-tune (lerobot's PEFT layout, ``use_peft`` in
+its config) is its pretrained weights from ``base/`` with the adapter read by peft, merged into
+them for inference (the same chunks, one matrix product a layer).
 """
 
 from __future__ import annotations
@@ -30,6 +32,8 @@ SUMMARY = "vtb_backbone.json"
 VLM_FOLDER = "vlm"
 """A checkpoint's own vision-language model folder (architecture, processor, tokenizer),
 which its ``vlm_model_name`` and tokenizer step are pointed at wherever the checkpoint lies."""
+PEFT_BASE = "base"
+"""A LoRA fine-tune's copy of the pretrained weights it adapts (``vtb train-backbone --peft``)."""
 
 
 class LeRobotBackbone(Backbone):
@@ -47,7 +51,7 @@ class LeRobotBackbone(Backbone):
             if (self.path / VLM_FOLDER).is_dir():
                 config.vlm_model_name = str((self.path / VLM_FOLDER).resolve())
                 overrides = {"tokenizer_processor": {"tokenizer_name": config.vlm_model_name}}
-            self.policy = get_policy_class(config.type).from_pretrained(self.path, config=config)
+            self.policy = _load_policy(get_policy_class(config.type), self.path, config)
             self.pre, self.post = make_pre_post_processors(
                 config, pretrained_path=str(self.path), preprocessor_overrides=overrides
             )
@@ -129,6 +133,18 @@ class LeRobotBackbone(Backbone):
             chunk = self.policy.predict_action_chunk(batch)  # (B, H, dim), normalised
         chunk = self.post(chunk)
         return chunk.detach().cpu().numpy().astype(float)
+
+
+def _load_policy(cls, path: Path, config):
+    """The policy's weights, or its pretrained ones from ``base/`` with its LoRA adapter."""
+    if not getattr(config, "use_peft", False):
+        return cls.from_pretrained(path, config=config)
+    from peft import PeftModel
+
+    if not (path / PEFT_BASE / "model.safetensors").is_file():
+        raise InputFileError(path, f"a LoRA fine-tune without {PEFT_BASE}/ (its base weights)")
+    base = cls.from_pretrained(path / PEFT_BASE, config=config)
+    return PeftModel.from_pretrained(base, path).merge_and_unload()
 
 
 BATCH = 64

@@ -3,6 +3,7 @@ in its state): the slow-fast policy without an adapter."""
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 from core.errors import ConfigError
@@ -33,19 +34,37 @@ def train_backbone_run(job: TrainJob, *, with_force: bool = False) -> None:
             f"{job.run}: a {summary.get('policy', 'act')} backbone, not {job.policy}; "
             "give another --out for another policy"
         )
+    # The force backbone's state (21 values) is not a pretrained checkpoint's: from scratch.
+    init = None if with_force else job.init
+    if summary is not None and summary.get("init") != _resolved(init):
+        raise ConfigError(
+            f"{job.run}: a backbone started from {summary.get('init') or 'scratch'}, not "
+            f"{_resolved(init) or 'scratch'}; give another --out"
+        )
     if trained_steps(job.run) >= job.backbone_steps:
         return
     what = "the force backbone" if with_force else "the backbone"
-    job.log(f"[{job.task}] training {what} ({job.policy}, {job.backbone_steps} steps)")
+    how = "" if init is None else f", from {init}{' through LoRA' if job.peft else ''}"
+    job.log(f"[{job.task}] training {what} ({job.policy}, {job.backbone_steps} steps{how})")
     train_backbone(
         job.lerobot,
         job.run,
-        BackboneTrainConfig(steps=job.backbone_steps, with_force=with_force, policy=job.policy),
+        BackboneTrainConfig(
+            steps=job.backbone_steps,
+            with_force=with_force,
+            policy=job.policy,
+            init=init,
+            peft=job.peft and init is not None,
+        ),
         repo_id=f"local/{job.task}",
         progress=False,
         resume=job.run.exists(),
         log=job.log,
     )
+
+
+def _resolved(init: str | None) -> str | None:
+    return None if init is None else str(Path(init).resolve())
 
 
 def _train_force_backbone(job: TrainJob) -> None:

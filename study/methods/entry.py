@@ -40,6 +40,10 @@ class TrainJob:
     log: Callable[[str], None]
     policy: str = "act"
     """The backbone's lerobot policy type."""
+    init: str | None = None
+    """The pretrained checkpoint the backbone starts from (``vtb train-backbone --init``)."""
+    peft: bool = False
+    """Fine-tuned through LoRA (``--peft``)."""
 
 
 @dataclass(frozen=True)

@@ -33,7 +33,10 @@ def _cmd_recipe(args: argparse.Namespace) -> int:
         methods=tuple(args.methods),
         policy=args.policy,
         demo_seed=args.demo_seed,
+        init=args.init,
+        peft=args.peft,
     )
+    require_pool_init(study)
     require_demo_room("--demos", recipe.demos, 1, Path(args.out))
     from dataset.torch_threads import use_torch_threads
     from study.recipes.demo_recipe import run_demo_recipe
@@ -83,13 +86,33 @@ def operator_dagger_command(args: argparse.Namespace) -> int:
     return 0
 
 
+def require_pool_init(study: StudyConfig) -> None:
+    """``--init`` a checkpoint of ``--policy`` (JSON only, before any long work)."""
+    if study.init is not None:
+        from study.training.backbone_init import require_init
+
+        require_init(study.init, study.policy)
+
+
 def add_pool_arguments(p: argparse.ArgumentParser, defaults: StudyConfig) -> None:
-    """``--policy`` (the backbone's lerobot type) and ``--demo-seed`` (which pool)."""
+    """``--policy`` (the backbone's lerobot type), ``--init``/``--peft`` (where it starts)
+    and ``--demo-seed`` (which pool)."""
     p.add_argument(
         "--policy",
         default=defaults.policy,
         choices=BACKBONE_POLICIES.names(),
         help=f"the backbone's lerobot policy type (default {defaults.policy})",
+    )
+    p.add_argument(
+        "--init",
+        metavar="PRETRAINED_DIR",
+        help="the backbone starts from this checkpoint of --policy (vtb pretrain-backbone's); "
+        "the cell's folder says so (-init, or -lora with --peft)",
+    )
+    p.add_argument(
+        "--peft",
+        action="store_true",
+        help="with --init: fine-tune LoRA adapters alone (vtb train-backbone --peft)",
     )
     p.add_argument(
         "--demo-seed",

@@ -86,7 +86,7 @@ def run_demo_recipe(
         raise ConfigError(
             f"the study's demo seed {study.demo_seed} is not the recipe's {recipe.demo_seed}"
         )
-    cell = out / cell_name(recipe, study.policy)
+    cell = out / cell_name(recipe, study.backbone_label)
     demos = cell / task / "demos"
     demos.mkdir(parents=True, exist_ok=True)
     for source in wanted:
@@ -98,13 +98,15 @@ def run_demo_recipe(
         source = cell / task / f"eval_{method}.json"
         if not source.exists():
             continue
-        written.append(write_entry(source, out / RESULTS / task, recipe.name, cost, study.policy))
+        written.append(write_entry(source, out / RESULTS / task, recipe.name, cost, study))
     return written
 
 
-def cell_name(recipe: DemoRecipe, policy: str) -> str:
-    """The recipe's study folder: its name, with the backbone's policy type unless ACT's."""
-    return recipe.name if policy == DEFAULT_POLICY else f"{recipe.name}-{policy}"
+def cell_name(recipe: DemoRecipe, label: str) -> str:
+    """The recipe's study folder: its name, with the backbone's label
+    (``StudyConfig.backbone_label``: the policy type, ``-init`` or ``-lora`` when fine-tuned
+    from a pretrained checkpoint) unless it is ACT's from scratch."""
+    return recipe.name if label == DEFAULT_POLICY else f"{recipe.name}-{label}"
 
 
 def backbone_facts(backbone: Path) -> dict[str, float | None]:
@@ -123,12 +125,13 @@ def backbone_facts(backbone: Path) -> dict[str, float | None]:
 
 
 def write_entry(
-    source: Path, folder: Path, recipe: str, cost: RecipeCost, policy: str = DEFAULT_POLICY
+    source: Path, folder: Path, recipe: str, cost: RecipeCost, study: StudyConfig | None = None
 ) -> Path:
-    """The study's entry in ``source`` with its recipe, cost, backbone policy type and the
-    backbone's size and training time (from ``backbone/`` beside ``source``), into ``folder``
-    (one file per recipe, policy and method); trial files are stored relative to the new
-    file's folder."""
+    """The study's entry in ``source`` with its recipe, cost, backbone (policy type and, when
+    fine-tuned, the pretrained checkpoint and whether through LoRA) and the backbone's size and
+    training time (from ``backbone/`` beside ``source``), into ``folder`` (one file per recipe,
+    backbone and method); trial files are stored relative to the new file's folder."""
+    study = study or StudyConfig(tasks=("pump_bottle",))
     try:
         (entry,) = json.loads(source.read_text())
     except (OSError, ValueError) as exc:
@@ -141,9 +144,13 @@ def write_entry(
         outcome["file"] = os.path.relpath(trial, folder)
     entry["recipe"] = recipe
     entry["cost"] = cost.to_dict()
-    entry["policy"] = policy
+    entry["policy"] = study.policy
+    if study.init is not None:
+        entry["init"] = str(Path(study.init).resolve())
+        entry["peft"] = study.peft
     entry["backbone"] = backbone_facts(source.parent / BACKBONE_FOLDER)
-    stem = recipe if policy == DEFAULT_POLICY else f"{recipe}-{policy}"
+    label = study.backbone_label
+    stem = recipe if label == DEFAULT_POLICY else f"{recipe}-{label}"
     target = folder / f"{stem}_{entry['method']}.json"
     write_json_atomic(target, [entry])
     return target

@@ -84,6 +84,13 @@ class BackboneTrainConfig:
     apply to ``act`` only."""
     diffusion: DiffusionSize = DiffusionSize()
     smolvla: SmolVLASize = SmolVLASize()
+    init: str | None = None
+    """A pretrained checkpoint of the same policy type to start from (``--init``); its sizes
+    and its VLM then replace those above."""
+    peft: bool = False
+    """Fine-tune ``init`` through LoRA adapters alone, lerobot's ``use_peft`` path (``--peft``)."""
+    lora_rank: int = 16
+    """LoRA's rank (lerobot's ``PeftConfig.r`` default)."""
 
     def __post_init__(self) -> None:
         BACKBONE_POLICIES.require(self.policy)
@@ -95,6 +102,13 @@ class BackboneTrainConfig:
             require_positive(name, getattr(self, name))
         require_positive("checkpoint_every", self.checkpoint_every)
         require_seed("--seed", self.seed)
+        require_positive("--lora-rank", self.lora_rank)
+        if self.peft and self.init is None:
+            raise ConfigError(
+                "--peft fine-tunes a pretrained checkpoint through LoRA: give --init "
+                "PRETRAINED_DIR (a LoRA from scratch would train only the adapters of "
+                "random weights)"
+            )
 
 
 def config_from_stored(stored: dict) -> BackboneTrainConfig:

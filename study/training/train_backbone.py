@@ -1,5 +1,8 @@
-"""A backbone trained from scratch on CPU: lerobot's policy of the registered type
-(``study.training.backbones``; the default, a small ACT, is the embedded backbone).
+"""A backbone trained on CPU: lerobot's policy of the registered type
+(``study.training.backbones``; the default, a small ACT, is the embedded backbone), from
+scratch, or from a pretrained checkpoint (``study.training.backbone_init``: all of it, or
+LoRA adapters alone), on one export or on several tasks' at once (``vtb pretrain-backbone``,
+``study.training.backbones.exports``).
 
 Its inputs are the joint state and the visible scene state only (no images, forces, torques
 or hidden parameters) unless the policy type needs more; chunk size 50. With ``with_force``
@@ -18,39 +21,36 @@ stopped, and evaluation refuses an unfinished backbone unless told otherwise.
 from __future__ import annotations
 
 import json
-import shutil
 import tempfile
 import time
-from collections.abc import Callable, Collection
+from collections.abc import Callable, Collection, Sequence
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
 import torch
 
-from adapter.checkpoint import load_optimizer, load_weights, save_optimizer
+from adapter.checkpoint import load_optimizer
 from core.errors import ConfigError, InputFileError, OutputExistsError
-from core.partial import partial_path
-from core.run.atomic_file import write_failure
 from core.run.interrupt_guard import InterruptGuard
 from core.run.precision import stored_training
 from core.run.random_state import RandomState
 from core.run.settings_check import check_resumed_training
 from core.run.train_loop import LoopSettings, TrainLoop, make_optimizer
 from dataset.backbones.lerobot_policy import SUMMARY
-from dataset.features import STATE
+from dataset.features import ACTION, STATE
 from dataset.force_state import (
     FORCE_STATE_NAMES,
     PLAIN_STATE_NAMES,
     state_layout,
     stats_with_force,
 )
-from dataset.lerobot_root import open_dataset
 from dataset.torch_threads import use_training_threads
+from study.training.backbone_checkpoint import TRAIN_STATE, load_trained, save_checkpoint
+from study.training.backbone_init import init_config, load_init, require_fit, require_init
 from study.training.backbone_train_config import BackboneTrainConfig, config_from_stored
+from study.training.backbones.exports import open_exports, pooled_stats, require_shared
 from study.training.backbones.registry import BACKBONE_POLICIES
-
-TRAIN_STATE = "training_state"
-"""Folder in the checkpoint: optimiser state and step, for ``--resume``."""
+from study.training.epoch_batches import EpochBatches
 
 
 def read_summary(path: Path) -> dict | None:
@@ -92,38 +92,6 @@ def refuse_unfinished_backbone(spec: str, allow: bool = False) -> None:
         )
 
 
-class _EpochBatches:
-    """The loader's batches, epoch after epoch, with where the loop is in its epoch: a
-    resumed loop reshuffles the epoch it was in as it was and skips the batches it had drawn,
-    then restores torch's global stream (dropout) as it was at the checkpoint."""
-
-    def __init__(self, loader, gen: torch.Generator, random: RandomState | None) -> None:
-        self.loader, self.gen, self.random = loader, gen, random
-        self.skip = 0 if random is None else random.drawn
-        self.epoch, self.drawn = gen.get_state(), self.skip
-        self._batches = None
-
-    def next(self) -> dict:
-        while True:
-            if self._batches is None:
-                self.epoch, self.drawn = self.gen.get_state(), 0
-                self._batches = iter(self.loader)
-            batch = next(self._batches, None)
-            if batch is None:
-                self._batches = None
-                continue
-            self.drawn += 1
-            if not self.skip:
-                return batch
-            self.skip -= 1
-            if self.random is not None and not self.skip:
-                self.random.restore()  # dropout's stream as at the checkpoint
-
-    def state(self) -> RandomState:
-        """Every stream now, with the epoch's start and the batches drawn since."""
-        return RandomState.capture(self.epoch, drawn=self.drawn)
-
-
 def train_backbone(
     root: str | Path,
     out: str | Path,
@@ -137,12 +105,32 @@ def train_backbone(
 ) -> dict:
     """Train into ``out`` (new, or continued with ``resume``; settings of ``cfg`` other than
     the run's, those in ``given`` or all, are refused); returns the summary."""
-    root, out = Path(root), Path(out)
+    return train_on_exports(
+        [root], out, cfg, repo_id=repo_id, progress=progress, resume=resume, log=log, given=given
+    )
+
+
+def train_on_exports(
+    roots: Sequence[str | Path],
+    out: str | Path,
+    cfg: BackboneTrainConfig,
+    *,
+    repo_id: str = "local/vtb",
+    progress: bool = True,
+    resume: bool = False,
+    log: Callable[[str], None] = print,
+    given: Collection[str] | None = None,
+) -> dict:
+    """``train_backbone`` on one export or several at once (``study.training.backbones.
+    exports``: the features every export shares, their pooled statistics)."""
+    roots, out = [Path(r) for r in roots], Path(out)
     if out.exists() and not resume:
         raise OutputExistsError(out)
     if resume:
-        cfg = _resumed_config(out, root, cfg, given)
-    ds = open_dataset(root, repo_id)  # checked before lerobot's policies load (seconds)
+        cfg = _resumed_config(out, roots, cfg, given)
+    init = None if cfg.init is None else require_init(cfg.init, cfg.policy)
+    datasets = open_exports(roots, repo_id)  # checked before lerobot's policies load (seconds)
+    ds = datasets[0]
     kind = BACKBONE_POLICIES.create(cfg.policy)
     from lerobot.policies.factory import make_policy, make_pre_post_processors
     from lerobot.utils.feature_utils import dataset_to_policy_features
@@ -153,23 +141,34 @@ def train_backbone(
     stored = ds.meta.features[STATE]
     layout = state_layout(stored.get("names"), int(stored["shape"][0]))
     if layout != PLAIN_STATE_NAMES and not cfg.with_force:
-        raise ConfigError(f"{root}: its observation.state carries force; use --with-force")
-    names, stats = PLAIN_STATE_NAMES, ds.meta.stats
+        raise ConfigError(f"{roots[0]}: its observation.state carries force; use --with-force")
+    names, stats = PLAIN_STATE_NAMES, pooled_stats(datasets)
     if cfg.with_force:
         names = FORCE_STATE_NAMES
         if layout == PLAIN_STATE_NAMES:  # build the state with force from the three features
             stats = {**stats, STATE: stats_with_force(stats)}
             feats[STATE] = replace(feats[STATE], shape=(len(FORCE_STATE_NAMES),))
-    missing = [k for k in kind.inputs(feats) if k not in feats]
-    if missing:
-        raise InputFileError(root, f"no {', '.join(missing)}: --policy {cfg.policy} reads it")
     with tempfile.TemporaryDirectory(prefix="vtb-backbone-") as support:
-        config = kind.config(cfg, feats, Path(support))
-        policy = make_policy(config, ds_meta=ds.meta)
-        pre, post = make_pre_post_processors(config, dataset_stats=stats)
+        if init is None:
+            missing = [k for k in kind.inputs(feats) if k not in feats]
+            if missing:
+                raise InputFileError(
+                    roots[0], f"no {', '.join(missing)}: --policy {cfg.policy} reads it"
+                )
+            config = kind.config(cfg, feats, Path(support))
+        else:
+            config = init_config(init, Path(support))
+            require_fit(init, config, feats, names, roots[0])
+        require_shared(roots, datasets, [*config.input_features, ACTION])
+        if init is None:
+            policy = make_policy(config, ds_meta=ds.meta)
+            pre, post = make_pre_post_processors(config, dataset_stats=stats)
+        else:
+            policy, pre, post = load_init(init, cfg, config, stats, Path(support), ds.meta)
         model = _Model(policy, pre, post, Path(support), list(config.input_features), names)
-        data = kind.samples(ds, config, cfg.with_force, log)
-        return _train(root, out, cfg, model, data, resume=resume, progress=progress, log=log)
+        parts = [kind.samples(d, config, cfg.with_force, log) for d in datasets]
+        data = parts[0] if len(parts) == 1 else torch.utils.data.ConcatDataset(parts)
+        return _train(roots, out, cfg, model, data, resume=resume, progress=progress, log=log)
 
 
 @dataclass(frozen=True)
@@ -186,7 +185,7 @@ class _Model:
 
 
 def _train(
-    root: Path,
+    roots: list[Path],
     out: Path,
     cfg: BackboneTrainConfig,
     model: _Model,
@@ -197,7 +196,9 @@ def _train(
     log: Callable[[str], None],
 ) -> dict:
     policy, pre = model.policy, model.pre
-    optimizer = make_optimizer(policy.parameters(), cfg.lr, 1e-4)
+    trainable = [p for p in policy.parameters() if p.requires_grad]  # LoRA: the adapters
+    optimizer = make_optimizer(trainable, cfg.lr, 1e-4)
+    datasets = [str(r.resolve()) for r in roots]
     started = time.perf_counter()
     # Wall seconds over every session of the run; unknown (None) for good once a session
     # ran before the count existed.
@@ -210,13 +211,16 @@ def _train(
             "steps_planned": cfg.steps,
             "finished": step >= cfg.steps,
             "final_loss": loss_value,
-            "dataset": str(root.resolve()),
+            "dataset": datasets[0] if len(datasets) == 1 else datasets,
             "policy": cfg.policy,
             "inputs": model.inputs,
             "state_names": list(model.state_names),
             "with_force": cfg.with_force,
             "chunk_size": cfg.chunk_size,
             "parameters": sum(p.numel() for p in policy.parameters()),
+            "trainable_parameters": sum(p.numel() for p in trainable),
+            "init": None if cfg.init is None else str(Path(cfg.init).resolve()),
+            "peft": cfg.peft,
             "train_seconds": spent,
             "train": asdict(cfg),
         }
@@ -224,7 +228,7 @@ def _train(
     with InterruptGuard() as guard:
         step, loss_value, random = 0, float("nan"), None
         if resume:
-            load_weights(policy, out)
+            load_trained(policy, out, cfg.peft)
             state = load_optimizer(out / TRAIN_STATE, optimizer)
             step, loss_value = int(state["step"]), float(state.get("final_loss", "nan"))
             random = RandomState.load(out / TRAIN_STATE)
@@ -239,7 +243,7 @@ def _train(
             generator=gen,
             drop_last=len(data) > cfg.batch_size,
         )
-        batches = _EpochBatches(loader, gen, random)
+        batches = EpochBatches(loader, gen, random)
         settings = LoopSettings(
             cfg.steps, 10.0, cfg.precision, desc="train-backbone", progress=progress
         )
@@ -249,7 +253,7 @@ def _train(
 
         def after(done: int, loss: float) -> None:
             if done < cfg.steps and done % cfg.checkpoint_every == 0:
-                _save(out, model, optimizer, summarize(done, loss), batches.state())
+                save_checkpoint(out, model, optimizer, summarize(done, loss), batches.state())
                 if not progress:
                     log(f"{out}: step {done} of {cfg.steps}, loss {loss:.4f}")
 
@@ -257,7 +261,7 @@ def _train(
         step, last = TrainLoop(settings, policy, optimizer, guard).run(start, loss_of, after)
         loss_value = last if step > start else loss_value
         summary = summarize(step, loss_value)
-        _save(out, model, optimizer, summary, batches.state())
+        save_checkpoint(out, model, optimizer, summary, batches.state())
         if not summary["finished"]:
             guard.raise_if_interrupted(
                 f"{out}: checkpoint of step {step} of {cfg.steps} kept, marked unfinished; "
@@ -267,7 +271,7 @@ def _train(
 
 
 def _resumed_config(
-    out: Path, root: Path, cfg: BackboneTrainConfig, given: Collection[str] | None
+    out: Path, roots: list[Path], cfg: BackboneTrainConfig, given: Collection[str] | None
 ) -> BackboneTrainConfig:
     """The run's own configuration with the new step count; it must be this dataset's, and
     the settings in ``given`` (None: all) the run's."""
@@ -275,8 +279,11 @@ def _resumed_config(
     if summary is None or not (out / TRAIN_STATE).is_dir():
         raise InputFileError(out, "nothing to resume (no vtb_backbone.json and training_state)")
     check_resumed_training(out / SUMMARY, summary.get("train"), asdict(cfg), given)
-    if summary.get("dataset") != str(root.resolve()):
-        raise ConfigError(f"--resume: {out} was trained on {summary.get('dataset')}, not {root}")
+    trained = summary.get("dataset")
+    asked = [str(r.resolve()) for r in roots]
+    if (trained if isinstance(trained, list) else [trained]) != asked:
+        shown = ", ".join(str(r) for r in roots)
+        raise ConfigError(f"--resume: {out} was trained on {trained}, not {shown}")
     if cfg.steps < int(summary["steps"]):
         raise ConfigError(f"--steps {cfg.steps}: {out} already has {summary['steps']} steps")
     try:
@@ -284,37 +291,3 @@ def _resumed_config(
         return replace(stored, steps=cfg.steps)
     except (KeyError, TypeError, ConfigError) as exc:
         raise InputFileError(out / SUMMARY, f"no training configuration ({exc})") from None
-
-
-def _save(
-    out: Path,
-    model: _Model,
-    optimizer: torch.optim.Optimizer,
-    summary: dict,
-    random: RandomState,
-) -> None:
-    """The lerobot checkpoint with its support files, the summary and the training state
-    (with the loop's ``random`` streams), built beside ``out`` and moved into place whole
-    (replacing an unfinished one)."""
-    tmp = partial_path(out)
-    shutil.rmtree(tmp, ignore_errors=True)
-    try:
-        shutil.copytree(model.support, tmp)
-        model.policy.save_pretrained(tmp)
-        model.pre.save_pretrained(tmp)
-        model.post.save_pretrained(tmp)
-        (tmp / TRAIN_STATE).mkdir()
-        save_optimizer(tmp / TRAIN_STATE, optimizer, {"step": summary["steps"], **summary}, random)
-        (tmp / SUMMARY).write_text(json.dumps(summary, indent=1))
-    except BaseException as exc:  # an interrupt or a full disk: nothing half-written stays
-        shutil.rmtree(tmp, ignore_errors=True)
-        failure = write_failure(out, exc)
-        if failure is not None:
-            raise failure from None
-        raise
-    old = out.with_name(out.name + ".old")
-    if out.exists():
-        shutil.rmtree(old, ignore_errors=True)
-        out.rename(old)
-    tmp.rename(out)
-    shutil.rmtree(old, ignore_errors=True)

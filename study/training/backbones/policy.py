@@ -31,6 +31,9 @@ class BackbonePolicy(ABC):
     """One line for ``--help``: the architecture and its size here."""
     default_steps: ClassVar[int]
     """Training steps when ``--steps`` is not given."""
+    language: ClassVar[bool] = False
+    """It reads the task's instruction, so one policy can learn several tasks
+    (``vtb pretrain-backbone`` takes only such a policy)."""
 
     def inputs(self, features: dict[str, PolicyFeature]) -> tuple[str, ...]:
         """The dataset features the policy reads (``features``: the dataset's, as lerobot

@@ -35,6 +35,7 @@ class SmolVLAPolicy(BackbonePolicy):
     name = "smolvla"
     about = "lerobot SmolVLA from scratch: a reduced SmolVLM (32 px frames) and flow matching"
     default_steps = 6000
+    language = True
 
     def inputs(self, features: dict[str, PolicyFeature]) -> tuple[str, ...]:
         return (*(image_key(c) for c in CAMERAS), STATE)

@@ -17,28 +17,19 @@ from recorder.reader import read_episode
 from study.evaluation.evaluate import evaluate
 from study.evaluation.settings import EvalSettings, MethodRun
 from study.methods.names import MethodName
-from study.training.backbone_train_config import BackboneTrainConfig, DiffusionSize, SmolVLASize
-from study.training.backbones.local_vlm import VlmSize
+from study.training.backbone_train_config import BackboneTrainConfig
 from study.training.backbones.registry import BACKBONE_POLICIES
 from study.training.train_backbone import train_backbone
-
-TINY = dict(steps=3, dim_model=32, heads=2, feedforward=64)
-TINY_VLM = VlmSize(
-    image=16, patch=8, vision_width=16, vision_layers=1, text_width=32, text_layers=2
-)
-SIZES = {
-    "diffusion": DiffusionSize(down_dims=(16, 32), step_embed_dim=16, inference_steps=3),
-    "smolvla": SmolVLASize(vlm=TINY_VLM, flow_steps=2),
-}
+from tests.study.training.tiny_backbones import TINY, tiny_config
 
 
 @pytest.fixture(scope="module", params=BACKBONE_POLICIES.names())
 def trained(request, exported, tmp_path_factory):
     name = request.param
     out = tmp_path_factory.mktemp(name) / "ckpt"
-    sizes = {name: SIZES[name]} if name in SIZES else {}
-    cfg = BackboneTrainConfig(**TINY, policy=name, **sizes)
-    summary = train_backbone(exported, out, cfg, progress=False, log=lambda line: None)
+    summary = train_backbone(
+        exported, out, tiny_config(name), progress=False, log=lambda line: None
+    )
     return name, out, summary
 
 
