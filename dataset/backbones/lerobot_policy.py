@@ -24,16 +24,11 @@ import torch
 
 from core.errors import ConfigError, InputFileError
 from dataset.backbone import Backbone, Observation
+from dataset.backbones.checkpoint_files import PEFT_BASE, SUMMARY, VLM_FOLDER
 from dataset.features import STATE
 from dataset.force_state import PLAIN_STATE_NAMES, state_layout
 
-SUMMARY = "vtb_backbone.json"
-"""Written beside the weights by ``vtb train-backbone``: inputs, state names, training."""
-VLM_FOLDER = "vlm"
-"""A checkpoint's own vision-language model folder (architecture, processor, tokenizer),
-which its ``vlm_model_name`` and tokenizer step are pointed at wherever the checkpoint lies."""
-PEFT_BASE = "base"
-"""A LoRA fine-tune's copy of the pretrained weights it adapts (``vtb train-backbone --peft``)."""
+__all__ = ["PEFT_BASE", "SUMMARY", "VLM_FOLDER", "LeRobotBackbone"]
 
 
 class LeRobotBackbone(Backbone):

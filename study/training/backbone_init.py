@@ -23,7 +23,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from core.errors import ConfigError, InputFileError
-from dataset.backbones.lerobot_policy import PEFT_BASE, SUMMARY, VLM_FOLDER
+from dataset.backbones.checkpoint_files import PEFT_BASE, SUMMARY, VLM_FOLDER
 
 if TYPE_CHECKING:
     from lerobot.configs.policies import PreTrainedConfig
@@ -46,6 +46,8 @@ def require_init(init: str | Path, policy: str) -> Path:
     except (OSError, ValueError) as exc:
         raise InputFileError(config, f"unreadable ({exc})") from None
     stored = data.get("type") if isinstance(data, dict) else None
+    if not isinstance(stored, str):
+        raise InputFileError(config, "--init: not a lerobot policy configuration (no type)")
     if stored != policy:
         raise ConfigError(f"--init {path} is a {stored} policy, not --policy {policy}")
     if data.get("use_peft"):

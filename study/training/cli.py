@@ -65,8 +65,6 @@ def _cmd_pretrain_backbone(args: argparse.Namespace) -> int:
 
     require_output("--out", args.out, may_exist=args.resume)
     require_language_policy(args.policy or "smolvla")
-    for root in args.roots:
-        require_dataset(root, whole=False)
     d = BackboneTrainConfig()
     cfg = BackboneTrainConfig(
         steps=given_or(args.steps, PRETRAIN_STEPS),
@@ -74,6 +72,8 @@ def _cmd_pretrain_backbone(args: argparse.Namespace) -> int:
         seed=given_or(args.seed, d.seed),
         policy=args.policy or "smolvla",
     )
+    for root in args.roots:
+        require_dataset(root, whole=False)
     from dataset.torch_threads import use_torch_threads
     from study.training.pretrain_backbone import pretrain_backbone
 

@@ -134,6 +134,29 @@ BACKBONE = [
     Case("seed-neg", lambda fx: _backbone(fx, "--seed", "-3"), lambda fx: "--seed"),
     Case("not-a-dataset", lambda fx: _backbone(fx, "--steps", "1"), lambda fx: str(fx.res)),
     Case("resume-nothing", lambda fx: _backbone(fx, "--resume", out=fx.run), lambda fx: "resume"),
+    Case("peft-without-init", lambda fx: _backbone(fx, "--peft"), lambda fx: "--init"),
+    Case(
+        "init-not-a-checkpoint",
+        lambda fx: _backbone(fx, "--init", str(fx.run)),
+        lambda fx: f"{fx.run}/config.json: --init",
+    ),
+    Case(
+        "lora-rank-0",
+        lambda fx: _backbone(fx, "--init", str(fx.run), "--peft", "--lora-rank", "0"),
+        lambda fx: "--lora-rank",
+    ),
+]
+
+
+def _pretrain(fx, *extra: str, roots=None) -> list[str]:
+    roots = roots or [str(fx.res)]
+    return ["pretrain-backbone", *roots, "--out", str(fx.tmp / "pre"), "--quiet", *extra]
+
+
+PRETRAIN = [
+    Case("policy-act", lambda fx: _pretrain(fx, "--policy", "act"), lambda fx: "smolvla"),
+    Case("not-a-dataset", _pretrain, lambda fx: str(fx.res)),
+    Case("steps-0", lambda fx: _pretrain(fx, "--steps", "0"), lambda fx: "--steps"),
 ]
 
 
@@ -160,6 +183,7 @@ TABLE = (
     [pytest.param(c, id=f"train-adapter-{c.id}") for c in ADAPTER]
     + [pytest.param(c, id=c.id) for c in OTHERS]
     + [pytest.param(c, id=f"train-backbone-{c.id}") for c in BACKBONE]
+    + [pytest.param(c, id=f"pretrain-backbone-{c.id}") for c in PRETRAIN]
     + [pytest.param(c, id=f"residuals-{c.id}") for c in RESIDUALS]
 )
 

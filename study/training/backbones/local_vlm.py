@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from core.errors import ConfigError, require_positive
-from dataset.backbones.lerobot_policy import VLM_FOLDER
+from dataset.backbones.checkpoint_files import VLM_FOLDER
 
 __all__ = ["VLM_FOLDER", "VlmSize", "word_tokenizer", "write_local_vlm"]
 

@@ -8,7 +8,8 @@ from pathlib import Path
 import pytest
 
 from core.errors import ConfigError
-from study.recipes.demo_recipe import run_demo_recipe
+from study.recipes.cost import RecipeCost
+from study.recipes.demo_recipe import cell_name, run_demo_recipe, write_entry
 from study.recipes.recipe import DemoRecipe
 from study.study_config import StudyConfig
 
@@ -65,9 +66,6 @@ def test_a_disturbed_recipe_has_its_own_pool_and_name() -> None:
 
 
 def test_an_entry_carries_its_backbones_size_and_training_time(tmp_path: Path) -> None:
-    from study.recipes.cost import RecipeCost
-    from study.recipes.demo_recipe import write_entry
-
     task = tmp_path / "cell" / TASK
     (task / "trials").mkdir(parents=True)
     outcome = {"seed": 100000, "strict": True, "loose": True, "duration": 1.0}
@@ -78,8 +76,9 @@ def test_an_entry_carries_its_backbones_size_and_training_time(tmp_path: Path) -
     # A backbone trained before the training time was recorded: that field is null.
     (task / "backbone").mkdir()
     (task / "backbone" / "vtb_backbone.json").write_text(json.dumps({"parameters": 1234}))
+    diffusion = StudyConfig(tasks=(TASK,), policy="diffusion")
     path = write_entry(
-        task / "eval_vt-bridge.json", tmp_path / "results", "demos-2", cost, "diffusion"
+        task / "eval_vt-bridge.json", tmp_path / "results", "demos-2", cost, diffusion
     )
     (written,) = json.loads(path.read_text())
     assert path.name == "demos-2-diffusion_vt-bridge.json" and written["policy"] == "diffusion"
@@ -93,3 +92,20 @@ def test_an_entry_carries_its_backbones_size_and_training_time(tmp_path: Path) -
         "parameters": 1234,
         "train_seconds": 61.5,
     }
+
+
+def test_a_fine_tuned_backbone_names_its_cell_and_entry(tmp_path: Path) -> None:
+    recipe = DemoRecipe.parse(50, "approach:0.0075,press:0.3")
+    scratch = StudyConfig(tasks=(TASK,), policy="smolvla")
+    full = StudyConfig(tasks=(TASK,), policy="smolvla", init=str(tmp_path / "generalist"))
+    lora = StudyConfig(tasks=(TASK,), policy="smolvla", init=str(tmp_path / "g"), peft=True)
+    names = [cell_name(recipe, s.backbone_label) for s in (StudyConfig(), scratch, full, lora)]
+    assert names == [recipe.name, *(f"{recipe.name}-smolvla{h}" for h in ("", "-init", "-lora"))]
+    source = tmp_path / "eval_backbone.json"
+    source.write_text(json.dumps([{"method": "backbone", "outcomes": []}]))
+    target = write_entry(source, tmp_path / "results", recipe.name, RecipeCost(), lora)
+    assert target.name == f"{recipe.name}-smolvla-lora_backbone.json"
+    (entry,) = json.loads(target.read_text())
+    assert entry["init"] == str((tmp_path / "g").resolve()) and entry["peft"] is True
+    with pytest.raises(ConfigError, match="--peft.*--init"):
+        StudyConfig(tasks=(TASK,), policy="smolvla", peft=True)
