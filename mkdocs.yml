@@ -44,6 +44,7 @@ nav:
       - Corrections and DAgger: corrections.md
       - Collection recipes: recipes.md
       - 'Backbones: ACT, diffusion, SmolVLA': backbones.md
+      - 'Pretrained, then fine-tuned with LoRA': pretraining.md
       - Results files: results/study/README.md
   - A person at the leader: person-at-the-leader.md
   - When things go wrong: troubleshooting.md

@@ -204,7 +204,12 @@ def register(sub: argparse._SubParsersAction) -> None:
         choices=BACKBONE_POLICIES.names(),
         help="a policy that reads the instruction (default smolvla)",
     )
-    p.add_argument("--steps", type=int, help="default 30000 (about 1.7 h here)")
+    p.add_argument(
+        "--steps",
+        type=int,
+        help="default 30000: 1.7 h at 5 steps/s on an idle machine, 7-9 h beside a running "
+        "study (docs/pretraining.md)",
+    )
     p.add_argument("--batch-size", type=int, help=f"default {d.batch_size}")
     p.add_argument("--seed", type=int, help="default 0")
     p.add_argument("--repo-id", default="local/vtb")

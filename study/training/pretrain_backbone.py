@@ -17,7 +17,8 @@ from study.training.backbone_train_config import BackboneTrainConfig
 from study.training.backbones.registry import BACKBONE_POLICIES
 
 PRETRAIN_STEPS = 30000
-"""About 1.7 hours on this CPU at SmolVLA's default size (``docs/pretraining.md``)."""
+"""1.7 hours at the 5.0 steps/s recorded for SmolVLA's default size on one thread, 7-9 hours
+at the 0.9-1.2 measured beside a running study (``docs/pretraining.md``)."""
 
 
 def language_policies() -> list[str]:
