@@ -145,6 +145,12 @@ BENCHMARK = [
 ] + [
     Case("out-is-file", lambda fx: _bench(fx, out=fx.afile), lambda fx: str(fx.afile)),
     Case("unknown-task", lambda fx: [*_bench(fx)[:4], "nope"], lambda fx: "nope"),
+    Case("peft-without-init", lambda fx: _bench(fx, "--peft"), lambda fx: "--init"),
+    Case(
+        "init-not-a-checkpoint",
+        lambda fx: _bench(fx, "--init", str(fx.tmp)),
+        lambda fx: f"{fx.tmp}: --init",
+    ),
 ]
 
 REPORT = [

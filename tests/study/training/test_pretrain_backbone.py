@@ -9,6 +9,7 @@ import pytest
 
 from core.errors import ConfigError, InputFileError
 from dataset.backbones.registry import make_backbone
+from dataset.export import export
 from dataset.features import CAMERAS, ENV_STATE, STATE, image_key
 from dataset.residuals.build import build_residuals
 from dataset.residuals.config import ResidualConfig
@@ -163,4 +164,21 @@ def test_pretraining_takes_a_policy_that_reads_the_instruction(exported, exporte
         pretrain_backbone([exported, exported], tmp_path / "x", tiny_config("smolvla"))
     with pytest.raises(InputFileError, match="no such folder"):
         pretrain_backbone([exported, tmp_path / "none"], tmp_path / "x", tiny_config("smolvla"))
+    assert not (tmp_path / "x").exists()
+
+
+def test_an_export_whose_shared_features_differ_is_refused(exported, recordings, tmp_path):
+    force = tmp_path / "force"  # observation.state with the wrench and torques: 21 values
+    export(
+        [recordings / "pump_bottle_000003.mcap"],
+        force,
+        include_incomplete=True,
+        state_with_force=True,
+        log=_quiet,
+        progress=False,
+    )
+    with pytest.raises(
+        InputFileError, match=f"{force}: observation.state is shape \\(21,\\).*{exported}"
+    ):
+        pretrain_backbone([exported, force], tmp_path / "x", tiny_config("smolvla"), log=_quiet)
     assert not (tmp_path / "x").exists()
