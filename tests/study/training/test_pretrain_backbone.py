@@ -14,6 +14,8 @@ from dataset.features import CAMERAS, ENV_STATE, STATE, image_key
 from dataset.residuals.build import build_residuals
 from dataset.residuals.config import ResidualConfig
 from dataset.residuals.store import ResidualDataset
+from study.methods.backbone import train_backbone_run
+from study.methods.entry import TrainJob
 from study.training.backbones.exports import open_exports, pooled_stats
 from study.training.pretrain_backbone import pretrain_backbone
 from study.training.train_backbone import train_backbone
@@ -182,3 +184,25 @@ def test_an_export_whose_shared_features_differ_is_refused(exported, recordings,
     ):
         pretrain_backbone([exported, force], tmp_path / "x", tiny_config("smolvla"), log=_quiet)
     assert not (tmp_path / "x").exists()
+
+
+def test_an_unfinished_checkpoint_is_refused_as_init(generalist, exported, tmp_path):
+    base, summary = generalist
+    copy = tmp_path / "unfinished"
+    shutil.copytree(base, copy)
+    (copy / "vtb_backbone.json").write_text(json.dumps({**summary, "finished": False}))
+    with pytest.raises(ConfigError, match=f"--init {copy}: unfinished"):
+        train_backbone(exported, tmp_path / "x", tiny_config("smolvla", init=str(copy)))
+
+
+def test_a_cell_backbone_started_elsewhere_is_refused(generalist, exported, tmp_path):
+    base, _ = generalist
+    run = tmp_path / "backbone"
+    run.mkdir()
+    trained = {"policy": "smolvla", "init": None, "steps": 2, "finished": True}
+    (run / "vtb_backbone.json").write_text(json.dumps(trained))
+    job = TrainJob(
+        "pump_bottle", exported, run, None, None, 2, 2, 2, None, _quiet, "smolvla", str(base)
+    )
+    with pytest.raises(ConfigError, match=f"started from scratch, not {base.resolve()}"):
+        train_backbone_run(job)
