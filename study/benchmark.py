@@ -29,7 +29,7 @@ from dataset.residuals.config import ResidualConfig
 from recorder.record import record_many, targets
 from study.analysis.report import render_report
 from study.corrections.dagger import DaggerConfig, run_dagger
-from study.evaluation.eval_result import EvalResult, TrialOutcome, trial_path
+from study.evaluation.eval_result import EvalResult, TrialOutcome, trial_path, with_timings_of
 from study.evaluation.evaluate import evaluate
 from study.evaluation.settings import EvalSettings, MethodRun
 from study.methods.backbone import train_backbone_run
@@ -194,6 +194,7 @@ def evaluate_the_methods(
     results: list[EvalResult] = []
     for entry, name, run in plans:
         path = base / f"eval_{name}.json"
+        stored = None
         if path.exists():
             stored = _load(path, task, name)
             if stored.trials == cfg.trials:
@@ -221,6 +222,8 @@ def evaluate_the_methods(
             log(f"[{task}] {name}: {done}, {so_far.n_strict} strict so far")
 
         result = evaluate(method, settings, on_progress=show, executor=study.executor)
+        if stored is not None:
+            result = with_timings_of(result, stored)
         write_json_atomic(path, [result.to_dict(path.parent)])
         results.append(result)
         log(

@@ -10,7 +10,7 @@ file's folder (:func:`trial_path` reads it back), so the file means the same on 
 from __future__ import annotations
 
 import os
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
 from core.errors import OutputExistsError
@@ -87,6 +87,19 @@ def result_of(task: str, method: str, outcomes: list[TrialOutcome]) -> EvalResul
         result.n_strict += outcome.strict
         result.n_loose += outcome.loose
     return result
+
+
+def with_timings_of(result: EvalResult, earlier: EvalResult) -> EvalResult:
+    """``result`` with each trial's chunk timings taken from ``earlier``'s same seed where
+    ``result`` read the trial back from its recording (which keeps no timings)."""
+    measured = {o.seed: o for o in earlier.outcomes if o.chunk_seconds is not None}
+    outcomes = [
+        replace(o, chunk_seconds=m.chunk_seconds, added_seconds=m.added_seconds)
+        if o.chunk_seconds is None and (m := measured.get(o.seed)) is not None and m == o
+        else o
+        for o in result.outcomes
+    ]
+    return replace(result, outcomes=outcomes)
 
 
 def write_results(results: list[EvalResult], path: Path) -> None:
