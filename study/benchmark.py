@@ -11,7 +11,6 @@ so an interrupted study resumes. Only the stages the chosen ``methods`` need are
 
 from __future__ import annotations
 
-import json
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -29,7 +28,7 @@ from dataset.residuals.config import ResidualConfig
 from recorder.record import record_many, targets
 from study.analysis.report import render_report
 from study.corrections.dagger import DaggerConfig, run_dagger
-from study.evaluation.eval_result import EvalResult, TrialOutcome, trial_path, with_timings_of
+from study.evaluation.eval_result import EvalResult, read_result, with_timings_of
 from study.evaluation.evaluate import evaluate
 from study.evaluation.settings import EvalSettings, MethodRun
 from study.methods.backbone import train_backbone_run
@@ -299,11 +298,5 @@ def _backbone_of(method: Method, base: Path, embedded: Backbone) -> Backbone:
 
 
 def _load(path: Path, task: str, method: str) -> EvalResult:
-    data = json.loads(path.read_text())[0]
-    result = EvalResult(task, method, data["trials"], data["n_strict"], data["n_loose"])
     # The per-trial outcomes too: the report pairs methods seed by seed.
-    result.outcomes = [
-        TrialOutcome(**{**o, "file": str(trial_path(path, o["file"]))})
-        for o in data.get("outcomes", [])
-    ]
-    return result
+    return replace(read_result(path), task=task, method=method)

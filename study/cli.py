@@ -24,7 +24,13 @@ from core.partial import partial_path
 from dataset.backbones.registry import make_backbone
 from study.corrections import cli as corrections_cli
 from study.demo_budget import require_demo_room
-from study.evaluation.eval_result import write_partial_results, write_results
+from study.evaluation.eval_result import (
+    EvalResult,
+    read_result,
+    with_timings_of,
+    write_partial_results,
+    write_results,
+)
 from study.evaluation.resume_settings import (
     check_eval_resume,
     eval_settings,
@@ -81,13 +87,18 @@ def _cmd_eval(args: argparse.Namespace) -> int:
     use_torch_threads(args.workers)
     backbone = make_backbone(args.backbone)
     stored = eval_settings(args, backbone.id)
+    earlier = None
     if partial.exists():  # only with --resume (checked above): the same eval, or refused
         check_eval_resume(partial, stored)
+        earlier = read_result(partial)  # its trials' timings: their recordings keep none
     done = [0]
+
+    def timed(result: EvalResult) -> EvalResult:
+        return result if earlier is None else with_timings_of(result, earlier)
 
     def keep(result) -> None:
         done[0] = result.trials
-        write_partial_results(result, json_path, args.trials, stored)
+        write_partial_results(timed(result), json_path, args.trials, stored)
 
     def show(outcome, policy) -> None:
         print(
@@ -127,6 +138,7 @@ def _cmd_eval(args: argparse.Namespace) -> int:
         if done[0]:
             kept = f"{done[0]} of {args.trials} trials kept in {partial}"
         raise Interrupted.of(exc, f"{kept}; continue with --resume") from None
+    result = timed(result)
     write_results([result], json_path)
     partial.unlink(missing_ok=True)
     rho = "-" if result.rho_sl is None else f"{100 * result.rho_sl:.0f}%"

@@ -9,11 +9,12 @@ file's folder (:func:`trial_path` reads it back), so the file means the same on 
 
 from __future__ import annotations
 
+import json
 import os
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
-from core.errors import OutputExistsError
+from core.errors import InputFileError, OutputExistsError
 from core.partial import partial_path
 from core.run.atomic_file import write_json_atomic
 
@@ -86,6 +87,23 @@ def result_of(task: str, method: str, outcomes: list[TrialOutcome]) -> EvalResul
         result.trials += 1
         result.n_strict += outcome.strict
         result.n_loose += outcome.loose
+    return result
+
+
+def read_result(path: Path) -> EvalResult:
+    """The first entry of an eval JSON (or its ``.json.partial``), trial files resolved from
+    the file's folder."""
+    try:
+        data = json.loads(path.read_text())[0]
+        result = EvalResult(
+            data["task"], data["method"], data["trials"], data["n_strict"], data["n_loose"]
+        )
+        result.outcomes = [
+            TrialOutcome(**{**o, "file": str(trial_path(path, o["file"]))})
+            for o in data.get("outcomes", [])
+        ]
+    except (OSError, ValueError, KeyError, IndexError, TypeError, AttributeError) as exc:
+        raise InputFileError(path, f"not an eval's results ({type(exc).__name__}: {exc})") from None
     return result
 
 

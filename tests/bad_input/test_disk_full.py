@@ -36,7 +36,8 @@ def test_full_disk_gives_one_line_and_no_partial_output(fx, tmp_path) -> None:
     assert not any(f.startswith("run/latest") for f in cases["train-adapter"]["files"])
     # The eval stopped at its first trial, which stays recorded on the other disk.
     assert "e.json" not in cases["eval"]["files"] and "e.json.partial" in cases["eval"]["err"]
-    assert [p.name for p in (scratch / "trials").iterdir()] == [
-        "flip_rocker_switch_000940_backbone.mcap"
+    assert sorted(p.name for p in (scratch / "trials").iterdir()) == [
+        "flip_rocker_switch_000940_backbone.mcap",
+        "flip_rocker_switch_backbone.eval_settings.json",  # what a --resume must match
     ]
     assert "t.md" not in cases["report"]["files"]

@@ -30,6 +30,8 @@ def _eval(tmp_path: Path, kind: str, workers: int) -> list[dict]:
     for outcome in entries[0]["outcomes"]:
         # Stored relative to the JSON's folder; the trials' folder differs between the two.
         outcome["file"] = str((result.parent / outcome["file"]).relative_to(out))
+        # Wall-time measurements of the run, not its results: present, and set aside here.
+        assert outcome.pop("chunk_seconds") >= 0 and outcome.pop("added_seconds") >= 0
     return entries
 
 
