@@ -6,7 +6,8 @@
 3. At each 30 Hz tick k it predicts a_res from z_a and the latest force window;
    a_exe = a_k + a_res, bounded by the adapter and clipped to the joint limits. With
    ``ForceUpdate.CHUNK`` (a diagnostic) the window is the one read at the chunk's start.
-4. After H ticks the backbone runs again; backbone and adapter never run at the same time.
+4. After H ticks the backbone runs again; inline (the default), backbone and adapter never
+   run at the same time.
 
 A backbone call is one long step of the control loop. With ``prefetch_ticks`` P > 0 the next
 chunk is asked for P ticks before the current one ends, from that tick's observation, in a
@@ -25,6 +26,7 @@ in its ``observation.state``; any other gets the joints alone.
 
 from __future__ import annotations
 
+import functools
 import time
 from collections import deque
 from collections.abc import Callable
@@ -48,15 +50,11 @@ CONTROL_RATE = 30.0
 """Hz, the execution rate of the paper (and of the recorded demonstrations)."""
 
 
-_PREFETCHER: list[ThreadPoolExecutor] = []
-
-
+@functools.cache
 def _prefetcher() -> ThreadPoolExecutor:
     """The process's one thread for prefetched chunks (policies of successive trials share
     it; one chunk is under way at a time)."""
-    if not _PREFETCHER:
-        _PREFETCHER.append(ThreadPoolExecutor(1, thread_name_prefix="vtb-backbone"))
-    return _PREFETCHER[0]
+    return ThreadPoolExecutor(1, thread_name_prefix="vtb-backbone")
 
 
 class SlowFastPolicy(CommandSource):
