@@ -48,6 +48,29 @@ class Batch:
             extra=None if self.extra is None else self.extra.to(device),
         )
 
+    def split_rows(self, parts: int) -> list[Batch]:
+        """The batch cut into up to ``parts`` batches of whole chunks (a chunk's samples stay
+        with it, its ``group`` renumbered), for data-parallel training."""
+        g = self.chunks.shape[0]
+        shares = []
+        for i in range(parts):
+            lo, hi = g * i // parts, g * (i + 1) // parts
+            if hi == lo:
+                continue
+            rows = (self.group >= lo) & (self.group < hi)
+            shares.append(
+                Batch(
+                    chunks=self.chunks[lo:hi],
+                    group=self.group[rows] - lo,
+                    forces=self.forces[rows],
+                    step=self.step[rows],
+                    target=self.target[rows],
+                    contact=self.contact[rows],
+                    extra=None if self.extra is None else self.extra[rows],
+                )
+            )
+        return shares
+
 
 class ChunkBatcher:
     """Draws batches from a :class:`ResidualDataset` with a seeded generator; ``conditioning``

@@ -8,6 +8,7 @@ from pathlib import Path
 
 from adapter.train_config import TrainConfig
 from core.errors import ConfigError, InputFileError, require_output
+from core.run.processes import add_processes_flag
 from core.run.settings_check import given_or, given_settings
 
 # torch and the training load inside the command, after the run folder is checked: building
@@ -24,6 +25,13 @@ def _device(name: str) -> str:
     if name != "cpu" and not name.startswith("cuda"):
         raise ConfigError(f"unknown device {name!r}; known: auto, cpu, cuda, cuda:N")
     return name
+
+
+def _processes(given: int | None, device: str) -> int:
+    """``--processes``, or one per core the command may use on the CPU."""
+    from dataset.torch_threads import training_processes
+
+    return training_processes(device) if given is None else given
 
 
 def batch_chunks(batch_size: int, steps_per_chunk: int) -> int:
@@ -50,17 +58,19 @@ def _cmd_train(args: argparse.Namespace) -> int:
     from dataset.torch_threads import use_torch_threads
 
     use_torch_threads()
+    device = _device(args.device)
     given = given_settings(
         args, {"lr": "lr", "contact_weight": "contact_weight", "seed": "seed",
-               "batch_size": "chunks_per_batch"},
+               "batch_size": "chunks_per_batch", "processes": "processes"},
     )  # fmt: skip
     cfg = TrainConfig(
         steps=args.steps,
         chunks_per_batch=batch_chunks(given_or(args.batch_size, 128), defaults.steps_per_chunk),
         seed=given_or(args.seed, defaults.seed),
-        device=_device(args.device),
+        device=device,
         contact_weight=given_or(args.contact_weight, defaults.contact_weight),
         lr=given_or(args.lr, defaults.lr),
+        processes=_processes(args.processes, device),
     )
     if args.init is not None and args.resume:
         raise ConfigError("give --init or --resume, not both (a resumed run has its weights)")
@@ -113,6 +123,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--contact-weight", type=float, help=f"default {TrainConfig().contact_weight}")
     p.add_argument("--seed", type=int, help="default 0")
     p.add_argument("--device", default="auto", help="auto, cpu, cuda or cuda:N")
+    add_processes_flag(p)
     p.add_argument("--resume", action="store_true", help="continue the run in --out")
     p.add_argument(
         "--quiet", action="store_true", help="no progress bar: a line at each checkpoint instead"

@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Collection, Sequence
 from dataclasses import asdict
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -30,6 +31,7 @@ from adapter.model import ResidualAdapter, parameter_count
 from adapter.train_config import TrainConfig
 from core.errors import ConfigError, InputFileError, OutputExistsError
 from core.run.atomic_file import write_json_atomic
+from core.run.data_parallel import Objective
 from core.run.interrupt_guard import InterruptGuard
 from core.run.precision import stored_training
 from core.run.random_state import RandomState
@@ -212,11 +214,14 @@ def train_adapter(
         if random is not None:  # draw on as the uninterrupted run would
             random.restore(numpy_rng=batcher.rng)
         settings = LoopSettings(
-            cfg.steps, 1.0, cfg.precision, cfg.device, "train-adapter", progress
-        )
+            cfg.steps, 1.0, cfg.precision, cfg.device, "train-adapter", progress,
+            processes=cfg.processes, seed=cfg.seed,
+        )  # fmt: skip
 
-        def loss_of() -> torch.Tensor:
-            return weighted_loss(model, batcher.sample().to(cfg.device), cfg.contact_weight)
+        def draw() -> Batch:
+            return batcher.sample().to(cfg.device)
+
+        objective = Objective(partial(weighted_loss, contact_weight=cfg.contact_weight))
 
         def after(step: int, loss: float) -> None:
             nonlocal metrics
@@ -233,7 +238,8 @@ def train_adapter(
                 if not progress:  # the bar's stand-in in a log
                     log(f"{run}: step {step} of {cfg.steps}, {_losses(metrics)}")
 
-        step, _ = TrainLoop(settings, model, optimizer, guard).run(start, loss_of, after)
+        loop = TrainLoop(settings, model, optimizer, guard)
+        step, _ = loop.run(start, draw, objective, after)
         keep_interrupted(
             run,
             step,

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 
 from core.errors import ConfigError, require_positive, require_seed
 from core.run.precision import Precision
+from core.run.processes import require_processes
 
 
 @dataclass(frozen=True)
@@ -30,9 +31,13 @@ class TrainConfig:
     device: str = "cpu"
     precision: str = Precision.BFLOAT16.value
     """The dtype the loss is computed in (``core.run.precision``); weights stay float32."""
+    processes: int = 1
+    """Processes computing each batch's gradient, one thread each (``core.run.data_parallel``):
+    the same batch and steps; the draws inside the loss, and so the weights, differ with it."""
 
     def __post_init__(self) -> None:
         Precision.parse(self.precision)
+        require_processes(self.processes, self.device)
         require_positive("--steps", self.steps)
         require_positive("chunks_per_batch", self.chunks_per_batch)
         require_positive("steps_per_chunk", self.steps_per_chunk)

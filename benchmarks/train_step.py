@@ -20,6 +20,7 @@ import torch
 
 from adapter.config import AdapterConfig
 from adapter.model import ResidualAdapter
+from core.run.data_parallel import Objective
 from core.run.interrupt_guard import InterruptGuard
 from core.run.precision import Precision
 from core.run.train_loop import LoopSettings, TrainLoop, make_optimizer
@@ -81,14 +82,15 @@ def steps_per_second(case, precision: Precision, threads: int, steps: int) -> fl
     model, loss = case()
     optimizer = make_optimizer(model.parameters(), 1e-4, 1e-4)
     with InterruptGuard() as guard:
+        objective = Objective(lambda m, batch: loss())
         TrainLoop(LoopSettings(5, 1.0, precision, progress=False), model, optimizer, guard).run(
-            0, loss
+            0, lambda: None, objective
         )
         loop = TrainLoop(
             LoopSettings(steps, 1.0, precision, progress=False), model, optimizer, guard
         )
         start = time.perf_counter()
-        loop.run(0, loss)
+        loop.run(0, lambda: None, objective)
     return steps / (time.perf_counter() - start)
 
 

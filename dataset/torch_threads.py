@@ -62,6 +62,13 @@ def threads_per_worker(workers: int | None = 1, cores: int | None = None) -> int
     return max(1, (cores_available() if cores is None else cores) // workers)
 
 
+def training_processes(device: str = "cpu") -> int:
+    """Processes a training computes each batch's gradient on (``core.run.data_parallel``):
+    one per core this process may use on the CPU (one in a side-by-side schedule), one
+    elsewhere."""
+    return cores_available() if device == "cpu" else 1
+
+
 def use_torch_threads(workers: int | None = 1) -> int:
     """Set torch's intra-op thread count for one of ``workers`` processes; returns it."""
     threads = threads_per_worker(workers)

@@ -28,6 +28,8 @@ LEGACY_PRECISION = Precision.FLOAT32
 
 
 def stored_training(train: dict) -> dict:
-    """A run's stored training settings, with :data:`LEGACY_PRECISION` where they name no
-    precision: such a run resumes as it was trained."""
-    return {"precision": LEGACY_PRECISION.value, **train}
+    """A run's stored training settings, with :data:`LEGACY_PRECISION` and
+    :data:`LEGACY_PROCESSES` where they name none: such a run resumes as it was trained."""
+    from core.run.processes import LEGACY_PROCESSES
+
+    return {"precision": LEGACY_PRECISION.value, "processes": LEGACY_PROCESSES, **train}

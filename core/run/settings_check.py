@@ -68,6 +68,7 @@ TRAIN_FLAGS = {
     "chunks_per_batch": "--batch-size",
     "batch_size": "--batch-size",
     "with_force": "--with-force",
+    "processes": "--processes",
 }
 """The flag of each training setting the ``train-*`` commands take."""
 
@@ -77,12 +78,15 @@ def check_resumed_training(
 ) -> None:
     """Refuse to resume ``run`` (its stored training settings ``stored``) with other ones:
     those named in ``given`` (the flags a command line set), or all when None. The step count
-    may grow and the device may change: neither shapes what is learned per step."""
+    may grow and the device may change: neither shapes what is learned per step. The process
+    count is compared only when given: a caller that resolved its own from the cores it has
+    resumes the run on the run's (``core.run.data_parallel``)."""
     if not isinstance(stored, dict):
         raise InputFileError(run, "no stored training settings: cannot check --resume")
     names = set(new) if given is None else set(given)
     compared = {k: v for k, v in new.items() if k in names}
-    refuse_changed(run, stored, compared, flags=TRAIN_FLAGS, ignore=("steps", "device"))
+    ignore = ("steps", "device", *(("processes",) if given is None else ()))
+    refuse_changed(run, stored, compared, flags=TRAIN_FLAGS, ignore=ignore)
 
 
 def given_settings(args: object, fields: Mapping[str, str]) -> set[str]:

@@ -25,6 +25,7 @@ def build_backbone_alone(ctx: TrialContext) -> CommandSource:
 
 def train_backbone_run(job: TrainJob, *, with_force: bool = False) -> None:
     """Train (or continue) a backbone on the task's export unless it has ``backbone_steps``."""
+    from dataset.torch_threads import training_processes
     from study.training.backbone_train_config import BackboneTrainConfig
     from study.training.train_backbone import read_summary, train_backbone, trained_steps
 
@@ -55,6 +56,7 @@ def train_backbone_run(job: TrainJob, *, with_force: bool = False) -> None:
             policy=job.policy,
             init=init,
             peft=job.peft and init is not None,
+            processes=training_processes(),
         ),
         repo_id=f"local/{job.task}",
         progress=False,

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 from core.errors import ConfigError, require_positive, require_seed
 from core.run.precision import Precision
+from core.run.processes import require_processes
 from study.training.backbones.local_vlm import VlmSize
 from study.training.backbones.registry import BACKBONE_POLICIES, DEFAULT_POLICY
 
@@ -79,6 +80,9 @@ class BackboneTrainConfig:
 
     precision: str = Precision.BFLOAT16.value
     """The dtype the loss is computed in (``core.run.precision``); weights stay float32."""
+    processes: int = 1
+    """Processes computing each batch's gradient, one thread each (``core.run.data_parallel``):
+    the same batch and steps; the draws inside the loss, and so the weights, differ with it."""
     policy: str = DEFAULT_POLICY
     """lerobot's policy type (``study.training.backbones.registry``); the ACT sizes above
     apply to ``act`` only."""
@@ -95,6 +99,7 @@ class BackboneTrainConfig:
     def __post_init__(self) -> None:
         BACKBONE_POLICIES.require(self.policy)
         Precision.parse(self.precision)
+        require_processes(self.processes)
         require_positive("--steps", self.steps)
         require_positive("--batch-size", self.batch_size)
         require_positive("lr", self.lr)

@@ -9,6 +9,7 @@ import json
 from adapter.cli import check_run_output
 from adapter.train_config import TrainConfig
 from core.errors import require_output
+from core.run.processes import add_processes_flag
 from core.run.settings_check import given_or, given_settings
 from dataset.lerobot_root import require_dataset
 from study.training.backbone_train_config import BackboneTrainConfig
@@ -18,7 +19,7 @@ from study.training.backbones.registry import BACKBONE_POLICIES, DEFAULT_POLICY
 # building the parser, and so ``vtb --help``, imports none of them.
 
 
-_GIVEN = {"batch_size": "batch_size", "seed": "seed", "policy": "policy"}
+_GIVEN = {"batch_size": "batch_size", "seed": "seed", "policy": "policy", "processes": "processes"}
 """The settings a resumed training refuses to change (``core.run.settings_check``)."""
 
 
@@ -35,6 +36,7 @@ def _cmd_train_backbone(args: argparse.Namespace) -> int:
         init=args.init,
         peft=args.peft,
         lora_rank=given_or(args.lora_rank, d.lora_rank),
+        processes=_processes(args),
     )  # --peft without --init is refused here
     if args.init is not None:
         from study.training.backbone_init import require_init
@@ -71,6 +73,7 @@ def _cmd_pretrain_backbone(args: argparse.Namespace) -> int:
         batch_size=given_or(args.batch_size, d.batch_size),
         seed=given_or(args.seed, d.seed),
         policy=args.policy or "smolvla",
+        processes=_processes(args),
     )
     for root in args.roots:
         require_dataset(root, whole=False)
@@ -104,9 +107,9 @@ def _cmd_train_privileged(args: argparse.Namespace) -> int:
     metrics = train_privileged_adapter(
         args.residuals,
         args.out,
-        TrainConfig(steps=args.steps, seed=given_or(args.seed, 0)),
+        TrainConfig(steps=args.steps, seed=given_or(args.seed, 0), processes=_processes(args)),
         hidden=args.hidden,
-        given=given_settings(args, {"seed": "seed"}),
+        given=given_settings(args, {"seed": "seed", "processes": "processes"}),
         resume=args.resume,
         progress=not args.quiet,
     )
@@ -123,8 +126,10 @@ def _cmd_train_refiner(args: argparse.Namespace) -> int:
     metrics = train_refiner(
         args.residuals,
         args.out,
-        RefinerTrainConfig(steps=args.steps, seed=given_or(args.seed, 0)),
-        given=given_settings(args, {"seed": "seed"}),
+        RefinerTrainConfig(
+            steps=args.steps, seed=given_or(args.seed, 0), processes=_processes(args)
+        ),
+        given=given_settings(args, {"seed": "seed", "processes": "processes"}),
         resume=args.resume,
         progress=not args.quiet,
     )
@@ -132,7 +137,17 @@ def _cmd_train_refiner(args: argparse.Namespace) -> int:
     return 0
 
 
+def _processes(args: argparse.Namespace) -> int:
+    """``--processes``, or one per core the command may use."""
+    if args.processes is not None:
+        return args.processes
+    from dataset.torch_threads import training_processes
+
+    return training_processes()
+
+
 def _add_run_flags(p: argparse.ArgumentParser) -> None:
+    add_processes_flag(p)
     p.add_argument(
         "--resume", action="store_true", help="continue an interrupted checkpoint in --out"
     )
@@ -228,10 +243,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--steps", type=int, default=TrainConfig().steps)
     p.add_argument("--hidden", help="hidden-parameter table (default RES/hidden.json)")
     p.add_argument("--seed", type=int, help="default 0")
-    p.add_argument("--resume", action="store_true", help="continue the run in --out")
-    p.add_argument(
-        "--quiet", action="store_true", help="no progress bar: a line at each checkpoint instead"
-    )
+    _add_run_flags(p)
     p.set_defaults(func=_cmd_train_privileged)
     p = sub.add_parser(
         "train-refiner",
@@ -241,8 +253,5 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--out", required=True, help="run folder (must not exist unless --resume)")
     p.add_argument("--steps", type=int, default=3000)
     p.add_argument("--seed", type=int, help="default 0")
-    p.add_argument("--resume", action="store_true", help="continue the run in --out")
-    p.add_argument(
-        "--quiet", action="store_true", help="no progress bar: a line at each checkpoint instead"
-    )
+    _add_run_flags(p)
     p.set_defaults(func=_cmd_train_refiner)

@@ -31,6 +31,7 @@ import torch
 
 from adapter.checkpoint import load_optimizer
 from core.errors import ConfigError, InputFileError, OutputExistsError
+from core.run.data_parallel import Objective
 from core.run.interrupt_guard import InterruptGuard
 from core.run.precision import stored_training
 from core.run.random_state import RandomState
@@ -184,6 +185,14 @@ class _Model:
     state_names: tuple[str, ...]
 
 
+def _policy_loss(policy: torch.nn.Module, batch: dict) -> torch.Tensor:
+    """lerobot's training loss of a pre-processed batch."""
+    return policy.forward(batch)[0]
+
+
+POLICY_OBJECTIVE = Objective(_policy_loss)
+
+
 def _train(
     roots: list[Path],
     out: Path,
@@ -245,11 +254,12 @@ def _train(
         )
         batches = EpochBatches(loader, gen, random)
         settings = LoopSettings(
-            cfg.steps, 10.0, cfg.precision, desc="train-backbone", progress=progress
-        )
+            cfg.steps, 10.0, cfg.precision, desc="train-backbone", progress=progress,
+            processes=cfg.processes, seed=cfg.seed,
+        )  # fmt: skip
 
-        def loss_of() -> torch.Tensor:
-            return policy.forward(pre(batches.next()))[0]
+        def draw() -> dict:
+            return pre(batches.next())
 
         def after(done: int, loss: float) -> None:
             if done < cfg.steps and done % cfg.checkpoint_every == 0:
@@ -258,7 +268,8 @@ def _train(
                     log(f"{out}: step {done} of {cfg.steps}, loss {loss:.4f}")
 
         start = step
-        step, last = TrainLoop(settings, policy, optimizer, guard).run(start, loss_of, after)
+        loop = TrainLoop(settings, policy, optimizer, guard)
+        step, last = loop.run(start, draw, POLICY_OBJECTIVE, after)
         loss_value = last if step > start else loss_value
         summary = summarize(step, loss_value)
         save_checkpoint(out, model, optimizer, summary, batches.state())

@@ -28,8 +28,10 @@ from core.errors import (
     require_seed,
 )
 from core.run.atomic_file import write_json_atomic
+from core.run.data_parallel import Objective
 from core.run.interrupt_guard import InterruptGuard
 from core.run.precision import Precision, stored_training
+from core.run.processes import require_processes
 from core.run.random_state import RandomState
 from core.run.resume import check_same_residuals
 from core.run.run_folder import CONFIG, latest_checkpoint, load_run_config
@@ -51,9 +53,13 @@ class RefinerTrainConfig:
     checkpoint_every: int = 500
     precision: str = Precision.BFLOAT16.value
     """The dtype the loss is computed in (``core.run.precision``); weights stay float32."""
+    processes: int = 1
+    """Processes computing each batch's gradient, one thread each (``core.run.data_parallel``):
+    the same batch and steps; the draws inside the loss, and so the weights, differ with it."""
 
     def __post_init__(self) -> None:
         Precision.parse(self.precision)
+        require_processes(self.processes)
         require_positive("--steps", self.steps)
         require_positive("batch_size", self.batch_size)
         require_positive("lr", self.lr)
@@ -61,6 +67,18 @@ class RefinerTrainConfig:
         require_seed("--seed", self.seed)
         if not 0.0 <= self.val_fraction < 1.0:
             raise ConfigError(f"val_fraction must be in [0, 1), got {self.val_fraction}")
+
+
+def _bridge_loss(model: ChunkRefiner, batch: tuple[torch.Tensor, ...]) -> torch.Tensor:
+    return model.bridge_loss(*batch)
+
+
+def _masked_steps(batch: tuple[torch.Tensor, ...]) -> float:
+    """The steps inside their episodes: the count the bridge loss averages over."""
+    return float(batch[3].sum())
+
+
+BRIDGE_OBJECTIVE = Objective(_bridge_loss, _masked_steps)
 
 
 def _pairs(data: ResidualDataset):
@@ -145,12 +163,13 @@ def train_refiner(
         if random is not None:  # draw on as the uninterrupted run would
             random.restore(generator=gen)
         settings = LoopSettings(
-            cfg.steps, 1.0, cfg.precision, desc="train-refiner", progress=progress
-        )
+            cfg.steps, 1.0, cfg.precision, desc="train-refiner", progress=progress,
+            processes=cfg.processes, seed=cfg.seed,
+        )  # fmt: skip
 
-        def loss_of() -> torch.Tensor:
+        def draw() -> tuple[torch.Tensor, ...]:
             idx = torch.randint(len(a0), (cfg.batch_size,), generator=gen)
-            return model.bridge_loss(a0[idx], res[idx], force[idx], mask[idx])
+            return a0[idx], res[idx], force[idx], mask[idx]
 
         def after(step: int, loss: float) -> None:
             if step % cfg.checkpoint_every == 0 or step == cfg.steps:
@@ -160,7 +179,8 @@ def train_refiner(
                 if not progress:  # the bar's stand-in in a log
                     log(f"{run}: step {step} of {cfg.steps}, loss {loss:.4f}")
 
-        step, loss_value = TrainLoop(settings, model, optimizer, guard).run(start, loss_of, after)
+        loop = TrainLoop(settings, model, optimizer, guard)
+        step, loss_value = loop.run(start, draw, BRIDGE_OBJECTIVE, after)
         if step == start:
             loss_value = float(metrics.get("train_loss", "nan"))
         keep_interrupted(

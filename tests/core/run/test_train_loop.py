@@ -8,6 +8,7 @@ import pytest
 import torch
 
 from core.errors import ConfigError
+from core.run.data_parallel import Objective
 from core.run.interrupt_guard import InterruptGuard
 from core.run.precision import Precision
 from core.run.train_loop import LoopSettings, TrainLoop, autocast, make_optimizer
@@ -22,7 +23,8 @@ def _fit(precision: Precision, steps: int = 30, seed: int = 0) -> tuple[torch.nn
     settings = LoopSettings(steps, 1.0, precision, progress=False)
     with InterruptGuard() as guard:
         loop = TrainLoop(settings, model, optimizer, guard)
-        done, loss = loop.run(0, lambda: ((model(x) - y) ** 2).mean())
+        objective = Objective(lambda m, batch: ((m(batch[0]) - batch[1]) ** 2).mean())
+        done, loss = loop.run(0, lambda: (x, y), objective)
     assert done == steps
     return model, loss
 
@@ -62,5 +64,6 @@ def test_a_signal_stops_the_loop_after_the_step_under_way() -> None:
 
     with InterruptGuard() as guard:
         loop = TrainLoop(LoopSettings(100, 1.0, progress=False), model, optimizer, guard)
-        done, _ = loop.run(0, lambda: model(torch.ones(1, 2)).sum(), after)
+        objective = Objective(lambda m, batch: m(batch).sum())
+        done, _ = loop.run(0, lambda: torch.ones(1, 2), objective, after)
     assert done == 3 and seen == [1, 2, 3] and guard.signum == signal.SIGTERM

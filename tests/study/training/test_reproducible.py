@@ -74,3 +74,24 @@ def test_a_failed_side_by_side_training_is_raised_with_its_message(tmp_path) -> 
     missing = tmp_path / "no-residuals"
     with pytest.raises(VtbError, match="no-residuals"):
         train_side_by_side(_jobs(missing, tmp_path / "out"), width=2)
+
+
+def test_on_two_processes_every_trainer_is_the_same_twice_and_resumes(exported, tmp_path) -> None:
+    """Each trainer's model, batch and loss travel to a helper process; its run resumes."""
+    res = synthetic_residuals(tmp_path / "res")
+    tiny = dict(steps=4, dim_model=32, heads=2, feedforward=64, processes=2)
+    for name in ("b1", "b2"):
+        train_backbone(exported, tmp_path / name, BackboneTrainConfig(**tiny), **QUIET)
+    assert _same(*(tmp_path / n / "model.safetensors" for n in ("b1", "b2")))
+    two = dict(processes=2, checkpoint_every=2)
+    train_adapter(res, tmp_path / "a1", TrainConfig(steps=4, **two), **QUIET)
+    train_adapter(res, tmp_path / "a2", TrainConfig(steps=2, **two), **QUIET)
+    train_adapter(res, tmp_path / "a2", TrainConfig(steps=4, **two), resume=True, **QUIET)
+    a, b = (latest_checkpoint(tmp_path / n) / "model.safetensors" for n in ("a1", "a2"))
+    assert _same(a, b)
+    metrics = train_refiner(res, tmp_path / "r1", RefinerTrainConfig(steps=4, processes=2), **QUIET)
+    assert metrics["step"] == 4 and torch.isfinite(torch.tensor(metrics["train_loss"]))
+    one = tmp_path / "one"
+    train_adapter(res, one, TrainConfig(steps=4, checkpoint_every=2), **QUIET)
+    assert not _same(latest_checkpoint(one) / "model.safetensors",
+                     latest_checkpoint(tmp_path / "a1") / "model.safetensors")  # fmt: skip
