@@ -27,13 +27,6 @@ def _device(name: str) -> str:
     return name
 
 
-def _processes(given: int | None, device: str) -> int:
-    """``--processes``, or one per core the command may use on the CPU."""
-    from dataset.torch_threads import training_processes
-
-    return training_processes(device) if given is None else given
-
-
 def batch_chunks(batch_size: int, steps_per_chunk: int) -> int:
     """Chunks per batch for ``--batch-size`` samples, a positive multiple of the steps drawn
     per chunk (refused otherwise, rather than rounded)."""
@@ -70,7 +63,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
         device=device,
         contact_weight=given_or(args.contact_weight, defaults.contact_weight),
         lr=given_or(args.lr, defaults.lr),
-        processes=_processes(args.processes, device),
+        processes=given_or(args.processes, defaults.processes),
     )
     if args.init is not None and args.resume:
         raise ConfigError("give --init or --resume, not both (a resumed run has its weights)")
@@ -123,7 +116,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--contact-weight", type=float, help=f"default {TrainConfig().contact_weight}")
     p.add_argument("--seed", type=int, help="default 0")
     p.add_argument("--device", default="auto", help="auto, cpu, cuda or cuda:N")
-    add_processes_flag(p)
+    add_processes_flag(p, default=TrainConfig().processes)
     p.add_argument("--resume", action="store_true", help="continue the run in --out")
     p.add_argument(
         "--quiet", action="store_true", help="no progress bar: a line at each checkpoint instead"

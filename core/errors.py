@@ -73,6 +73,11 @@ class SimulationError(VtbError):
     """The simulation diverged (NaN or runaway state)."""
 
 
+class HelperProcessError(VtbError):
+    """A helper process of a data-parallel training (``core.run.data_parallel``) failed to
+    start or stopped during the training."""
+
+
 class OutputWriteError(VtbError):
     """An output could not be written (a full disk, no permission); nothing partial is left
     that looks finished."""

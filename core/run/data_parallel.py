@@ -22,7 +22,11 @@ the uninterrupted one did. The draws differ from a one-process run's, so a run's
 count is one of its stored training settings.
 
 A helper ignores SIGINT and SIGTERM (rank 0 stops between steps and keeps its checkpoint,
-then stops the helpers) and exits when rank 0 does: a closed connection ends its wait.
+then stops the helpers) and exits when rank 0 does: a closed connection ends its wait. Rank 0
+waits for each helper to say it holds the model before the group forms, watching that it is
+alive and that no signal came, so a helper that cannot start (a script that trains without an
+``if __name__ == "__main__":`` guard, which a spawned process runs again) is one error line,
+not a wait; a helper that stops during the training is one too.
 """
 
 from __future__ import annotations
@@ -36,16 +40,21 @@ import tempfile
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, fields, is_dataclass, replace
 from datetime import timedelta
+from multiprocessing.connection import Connection
 from typing import Any
 
 import torch
 import torch.distributed as dist
 
-from core.errors import ConfigError
+from core.errors import ConfigError, HelperProcessError
 from core.run.precision import Precision
 
-TIMEOUT = timedelta(minutes=10)
-"""How long a rank waits on another (a helper waits while rank 0 evaluates or checkpoints)."""
+TIMEOUT = timedelta(minutes=30)
+"""How long a rank waits on a live peer that says nothing (a helper waits while rank 0
+evaluates or checkpoints; a peer that is gone ends the wait at once)."""
+
+POLL = 0.2
+"""Seconds between rank 0's looks at its helpers while they start."""
 
 
 def rows_of(batch: Any) -> int:
@@ -137,33 +146,47 @@ class ProcessGroup:
         self._helpers: list[multiprocessing.process.BaseProcess] = []
         self._folder: str | None = None
 
-    def start(self, model: torch.nn.Module, objective: Objective) -> None:
-        """Spawn the helpers with a copy of ``model`` as it is now, and join them."""
+    def start(self, model: torch.nn.Module, objective: Objective, stop: Callable[[], bool]) -> bool:
+        """Spawn the helpers with a copy of ``model`` as it is now and form the group; False
+        (and no group) when ``stop()`` turned true while they started."""
         buffer = io.BytesIO()
         torch.save(model, buffer)
         self._folder = tempfile.mkdtemp(prefix="vtb-dp-")
         store = os.path.join(self._folder, "store")
         context = multiprocessing.get_context("spawn")
+        pipes = []
         for rank in range(1, self.world):
+            receive, send = context.Pipe(duplex=False)
             helper = context.Process(
                 target=_serve,
-                args=(
-                    rank,
-                    self.world,
-                    store,
-                    buffer.getvalue(),
-                    objective,
-                    self.precision,
-                    self.seed,
-                ),
+                args=(rank, self.world, store, buffer.getvalue(), objective, self.precision,
+                      self.seed, send),
                 daemon=True,
                 name=f"vtb-train-rank{rank}",
-            )
+            )  # fmt: skip
             helper.start()
+            send.close()
             self._helpers.append(helper)
+            pipes.append(receive)
+        for rank, (helper, pipe) in enumerate(zip(self._helpers, pipes, strict=True), start=1):
+            while not pipe.poll(POLL):
+                if stop():
+                    return False
+                if not helper.is_alive():
+                    raise HelperProcessError(
+                        f"training helper process {rank} of {self.world} exited with code "
+                        f"{helper.exitcode} before it started (a script that trains must guard "
+                        "its entry with if __name__ == '__main__'); or train with --processes 1"
+                    )
+            message = pipe.recv()
+            if message != "ready":
+                raise HelperProcessError(
+                    f"training helper process {rank} of {self.world} could not start: {message}"
+                )
         dist.init_process_group(
             "gloo", init_method=f"file://{store}", rank=0, world_size=self.world, timeout=TIMEOUT
         )
+        return True
 
     def step(
         self, model: torch.nn.Module, objective: Objective, batch: Any, step: int
@@ -175,13 +198,19 @@ class ProcessGroup:
         total = sum(weights) or 1.0
         for rank in range(1, self.world):
             message = None if rank >= len(shares) else (shares[rank], weights[rank] / total)
-            dist.send_object_list([(step, message)], dst=rank)
+            try:
+                dist.send_object_list([(step, message)], dst=rank)
+            except RuntimeError as exc:
+                raise self._gone(step, exc) from None
         with _autocast(self.precision):
             loss = objective.loss(model, shares[0]) * (weights[0] / total)
         loss.backward()
         params = _trainable(model)
         flat = _flat_gradient(params, loss)
-        dist.reduce(flat, dst=0)
+        try:
+            dist.reduce(flat, dst=0)
+        except RuntimeError as exc:
+            raise self._gone(step, exc) from None
         offset = 0
         for p in params:
             n = p.numel()
@@ -190,10 +219,20 @@ class ProcessGroup:
             offset += n
         return flat[-1]
 
+    def _gone(self, step: int, exc: RuntimeError) -> HelperProcessError:
+        codes = [h.exitcode for h in self._helpers]
+        return HelperProcessError(
+            f"a training helper process stopped at step {step + 1} (exit codes {codes}: "
+            f"{str(exc).splitlines()[0]}); the latest checkpoint is kept, continue with --resume"
+        )
+
     def share_parameters(self, model: torch.nn.Module) -> None:
         """Send the parameters after the optimiser's step to every helper."""
         vector = torch.nn.utils.parameters_to_vector(_trainable(model)).detach()
-        dist.broadcast(vector, src=0)
+        try:
+            dist.broadcast(vector, src=0)
+        except RuntimeError as exc:
+            raise self._gone(-1, exc) from None
 
     def close(self) -> None:
         """Stop the helpers (a stop message, then their end) and leave the group."""
@@ -230,14 +269,22 @@ def _serve(
     objective: Objective,
     precision: str,
     seed: int,
+    ready: Connection,
 ) -> None:
-    """A helper rank's life: wait for a share, send its gradient, take the new weights."""
+    """A helper rank's life: say it holds the model, then wait for a share, send its
+    gradient, take the new weights."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_IGN)
     torch.set_num_threads(1)
-    model = torch.load(io.BytesIO(model_bytes), weights_only=False)
+    try:
+        model = torch.load(io.BytesIO(model_bytes), weights_only=False)
+    except Exception as exc:  # noqa: BLE001 - whatever it is, rank 0 says it in one line
+        ready.send(f"the model did not load ({type(exc).__name__}: {exc})")
+        return
     model.train()
     params = _trainable(model)
+    ready.send("ready")
+    ready.close()
     dist.init_process_group(
         "gloo", init_method=f"file://{store}", rank=rank, world_size=world, timeout=TIMEOUT
     )

@@ -21,13 +21,15 @@ def require_processes(processes: int, device: str = "cpu") -> None:
         )
 
 
-def add_processes_flag(parser: argparse.ArgumentParser) -> None:
-    """``--processes N`` (default None: one per core the command may use, resolved when it
-    runs, by ``dataset.torch_threads.training_processes``)."""
+def add_processes_flag(parser: argparse.ArgumentParser, default: int | None = None) -> None:
+    """``--processes N``; its value stays None when not given (so that ``--resume`` knows),
+    and the command takes ``default``, or with None one per core it may use
+    (``dataset.torch_threads.training_processes``)."""
+    which = "one per core this command may use" if default is None else str(default)
     parser.add_argument(
         "--processes",
         type=int,
         help="processes computing each batch's gradient, a share of the batch and one thread "
-        "each (default: one per core this command may use; 1 off the CPU). The count is a "
+        f"each (default {which}; docs/performance.md says which models gain). The count is a "
         "setting of the run: the draws inside the loss, and so the weights, depend on it",
     )

@@ -122,8 +122,10 @@ class TrainLoop:
             self._group = ProcessGroup(s.processes, s.seed, s.precision)
         bar = tqdm(total=s.steps, initial=start, desc=s.desc, disable=not s.progress)
         try:
-            if self._group is not None:
-                self._group.start(self.model, objective)
+            if self._group is not None and not self._group.start(
+                self.model, objective, lambda: self.guard.signum is not None
+            ):
+                return step, loss_value
             while step < s.steps and self.guard.signum is None:
                 loss_value = self.step(draw, objective, step)
                 step += 1

@@ -27,7 +27,6 @@ def _load(run: str) -> Any:
 
 def _train(job: TrainJob) -> None:
     from core.run.run_folder import checkpoint_step
-    from dataset.torch_threads import training_processes
     from study.training.train_refiner import RefinerTrainConfig, train_refiner
 
     if checkpoint_step(job.run) >= job.refiner_steps:
@@ -37,7 +36,7 @@ def _train(job: TrainJob) -> None:
     train_refiner(
         job.residuals,
         job.run,
-        RefinerTrainConfig(steps=job.refiner_steps, processes=training_processes()),
+        RefinerTrainConfig(steps=job.refiner_steps),
         resume=(job.run / "config.json").exists(),
         progress=False,
         log=job.log,

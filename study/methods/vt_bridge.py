@@ -54,10 +54,9 @@ def train_adapter_run(job: TrainJob) -> None:
 def train_adapter_stage(res: Path, run: Path, steps: int, device: str, log=print) -> None:
     """Train (or continue: a retried Ray task resumes from the latest checkpoint) an adapter."""
     from adapter.train import TrainConfig, train_adapter
-    from dataset.torch_threads import training_processes
 
     resume = (run / "config.json").exists()
-    cfg = TrainConfig(steps=steps, device=device, processes=training_processes(device))
+    cfg = TrainConfig(steps=steps, device=device)
     train_adapter(res, run, cfg, resume=resume, progress=False, log=log)
 
 

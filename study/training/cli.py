@@ -107,7 +107,7 @@ def _cmd_train_privileged(args: argparse.Namespace) -> int:
     metrics = train_privileged_adapter(
         args.residuals,
         args.out,
-        TrainConfig(steps=args.steps, seed=given_or(args.seed, 0), processes=_processes(args)),
+        TrainConfig(steps=args.steps, seed=given_or(args.seed, 0), processes=given_or(args.processes, 1)),
         hidden=args.hidden,
         given=given_settings(args, {"seed": "seed", "processes": "processes"}),
         resume=args.resume,
@@ -127,7 +127,7 @@ def _cmd_train_refiner(args: argparse.Namespace) -> int:
         args.residuals,
         args.out,
         RefinerTrainConfig(
-            steps=args.steps, seed=given_or(args.seed, 0), processes=_processes(args)
+            steps=args.steps, seed=given_or(args.seed, 0), processes=given_or(args.processes, 1)
         ),
         given=given_settings(args, {"seed": "seed", "processes": "processes"}),
         resume=args.resume,
@@ -146,8 +146,8 @@ def _processes(args: argparse.Namespace) -> int:
     return training_processes()
 
 
-def _add_run_flags(p: argparse.ArgumentParser) -> None:
-    add_processes_flag(p)
+def _add_run_flags(p: argparse.ArgumentParser, processes: int | None = None) -> None:
+    add_processes_flag(p, default=processes)
     p.add_argument(
         "--resume", action="store_true", help="continue an interrupted checkpoint in --out"
     )
@@ -243,7 +243,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--steps", type=int, default=TrainConfig().steps)
     p.add_argument("--hidden", help="hidden-parameter table (default RES/hidden.json)")
     p.add_argument("--seed", type=int, help="default 0")
-    _add_run_flags(p)
+    _add_run_flags(p, processes=1)
     p.set_defaults(func=_cmd_train_privileged)
     p = sub.add_parser(
         "train-refiner",
@@ -253,5 +253,5 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--out", required=True, help="run folder (must not exist unless --resume)")
     p.add_argument("--steps", type=int, default=3000)
     p.add_argument("--seed", type=int, help="default 0")
-    _add_run_flags(p)
+    _add_run_flags(p, processes=1)
     p.set_defaults(func=_cmd_train_refiner)

@@ -35,6 +35,9 @@ ADAPTER = [
     ),
     Case("seed-neg", lambda fx: _adapter(fx, "--seed", "-1"), lambda fx: "--seed", _out),
     Case(
+        "processes-0", lambda fx: _adapter(fx, "--processes", "0"), lambda fx: "--processes", _out
+    ),
+    Case(
         "out-parent-file",
         lambda fx: _adapter(fx, out=fx.afile / "run"),
         lambda fx: str(fx.afile),
@@ -135,6 +138,7 @@ BACKBONE = [
     Case("not-a-dataset", lambda fx: _backbone(fx, "--steps", "1"), lambda fx: str(fx.res)),
     Case("resume-nothing", lambda fx: _backbone(fx, "--resume", out=fx.run), lambda fx: "resume"),
     Case("peft-without-init", lambda fx: _backbone(fx, "--peft"), lambda fx: "--init"),
+    Case("processes-0", lambda fx: _backbone(fx, "--processes", "0"), lambda fx: "--processes"),
     Case(
         "init-not-a-checkpoint",
         lambda fx: _backbone(fx, "--init", str(fx.run)),

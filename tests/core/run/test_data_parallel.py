@@ -3,10 +3,13 @@ gradient, the same weights for the same seed, and a resumed run's draws."""
 
 from __future__ import annotations
 
+import multiprocessing
+import os
+
 import pytest
 import torch
 
-from core.errors import ConfigError
+from core.errors import ConfigError, HelperProcessError
 from core.run.data_parallel import Objective, helper_seed, rows_of, split_rows
 from core.run.interrupt_guard import InterruptGuard
 from core.run.precision import Precision
@@ -115,6 +118,32 @@ def test_with_dropout_the_same_seed_gives_the_same_weights_and_a_resumed_run_too
     pairs = zip(one.parameters(), first.parameters(), strict=True)
     assert not all(torch.equal(a, b) for a, b in pairs)
     assert len({helper_seed(0, 5, 1), helper_seed(0, 6, 1), helper_seed(0, 6, 2)}) == 3
+
+
+def _fail_to_load() -> None:
+    raise RuntimeError("cannot be built here")
+
+
+class _Unloadable(torch.nn.Linear):
+    """A model that saves but does not load (in a helper process)."""
+
+    def __reduce_ex__(self, protocol):
+        return (_fail_to_load, ())
+
+
+def _dies_in_a_helper(model: torch.nn.Module, batch: tuple) -> torch.Tensor:
+    if multiprocessing.parent_process() is not None:
+        os._exit(3)
+    return _squared_error(model, batch)
+
+
+def test_a_helper_that_cannot_start_or_stops_is_one_error_not_a_wait() -> None:
+    batch = _data()[:2]
+    model = _Unloadable(4, 2)
+    with pytest.raises(HelperProcessError, match="could not start: the model did not load"):
+        _fit(2, Objective(_squared_error), batch, model=model)
+    with pytest.raises(HelperProcessError, match=r"stopped at step 1 \(exit codes \[3\]"):
+        _fit(2, Objective(_dies_in_a_helper), batch)
 
 
 @pytest.mark.parametrize("value", [0, -1, 1.5, True])
