@@ -31,7 +31,8 @@ study's side-by-side schedule, ``study.methods.side_by_side``). These models are
 (0.3-1M parameters, 128-wide layers): alone on this 2-core machine a second thread gave the
 adapter 1.23x and the embedded ACT 1.06x (bfloat16, ``benchmarks/train_step.py``), so two
 trainings on one thread each do more than one on two, and with the other core busy two
-threads fell far below one (``docs/performance.md``)."""
+threads fell far below one (``docs/performance.md``). A backbone training alone takes the
+cores as one-thread processes instead (:func:`training_processes`)."""
 
 
 def use_training_threads() -> int:

@@ -107,7 +107,9 @@ def _cmd_train_privileged(args: argparse.Namespace) -> int:
     metrics = train_privileged_adapter(
         args.residuals,
         args.out,
-        TrainConfig(steps=args.steps, seed=given_or(args.seed, 0), processes=given_or(args.processes, 1)),
+        TrainConfig(
+            steps=args.steps, seed=given_or(args.seed, 0), processes=given_or(args.processes, 1)
+        ),
         hidden=args.hidden,
         given=given_settings(args, {"seed": "seed", "processes": "processes"}),
         resume=args.resume,
