@@ -235,9 +235,11 @@ class ProcessGroup:
             raise self._gone(-1, exc) from None
 
     def close(self) -> None:
-        """Stop the helpers (a stop message, then their end) and leave the group."""
+        """Stop the helpers (a stop message, then their end) and leave the group; helpers of a
+        group that never formed (a signal while they started) are killed."""
+        formed = dist.is_initialized()
         try:
-            if dist.is_initialized():
+            if formed:
                 for rank in range(1, self.world):
                     try:
                         dist.send_object_list([(-1, None)], dst=rank)
@@ -246,7 +248,7 @@ class ProcessGroup:
                 dist.destroy_process_group()
         finally:
             for helper in self._helpers:
-                helper.join(timeout=30)
+                helper.join(timeout=30 if formed else 0)
                 if helper.is_alive():
                     helper.kill()
             self._helpers.clear()

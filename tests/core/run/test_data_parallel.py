@@ -5,6 +5,9 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import signal
+import threading
+import time
 
 import pytest
 import torch
@@ -105,11 +108,9 @@ def test_processes_give_the_whole_batch_gradient(objective: Objective, batch: tu
 def test_with_dropout_the_same_seed_gives_the_same_weights_and_a_resumed_run_too() -> None:
     objective, batch = Objective(_squared_error), _data()[:2]
     first, _, _ = _fit(2, objective, batch, steps=6, dropout=0.3)
-    second, _, _ = _fit(2, objective, batch, steps=6, dropout=0.3)
-    for a, b in zip(first.parameters(), second.parameters(), strict=True):
-        assert torch.equal(a, b)
     # Three steps, then three more in a new loop with new helpers: rank 0's stream goes on
-    # (as a checkpoint restores it), the helpers reseed from the step.
+    # (as a checkpoint restores it), the helpers reseed from the step. The same weights as
+    # six steps at once: the run is reproducible, and so is a resumed one.
     model, optimizer, _ = _fit(2, objective, batch, steps=3, dropout=0.3)
     resumed, _, _ = _fit(2, objective, batch, steps=6, start=3, model=model, optimizer=optimizer)
     for a, b in zip(resumed.parameters(), first.parameters(), strict=True):
@@ -144,6 +145,31 @@ def test_a_helper_that_cannot_start_or_stops_is_one_error_not_a_wait() -> None:
         _fit(2, Objective(_squared_error), batch, model=model)
     with pytest.raises(HelperProcessError, match=r"stopped at step 1 \(exit codes \[3\]"):
         _fit(2, Objective(_dies_in_a_helper), batch)
+
+
+def _load_slowly() -> torch.nn.Module:
+    time.sleep(60)
+    return torch.nn.Linear(4, 2)
+
+
+class _SlowToLoad(torch.nn.Linear):
+    def __reduce_ex__(self, protocol):
+        return (_load_slowly, ())
+
+
+def test_a_signal_while_the_helpers_start_stops_the_loop_at_once() -> None:
+    model = _SlowToLoad(4, 2)
+    optimizer = make_optimizer(model.parameters(), 1e-2, 0.0)
+    settings = LoopSettings(5, 1.0, Precision.FLOAT32, progress=False, processes=2)
+    timer = threading.Timer(1.0, os.kill, (os.getpid(), signal.SIGTERM))
+    with InterruptGuard() as guard:
+        timer.start()
+        done, _ = TrainLoop(settings, model, optimizer, guard).run(
+            0, lambda: _data()[:2], Objective(_squared_error)
+        )
+    assert done == 0 and guard.signum == signal.SIGTERM
+    # The helper, still loading its model for a minute, was stopped rather than waited for.
+    assert not [p for p in multiprocessing.active_children() if p.name.startswith("vtb-train")]
 
 
 @pytest.mark.parametrize("value", [0, -1, 1.5, True])
