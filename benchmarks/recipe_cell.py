@@ -8,7 +8,8 @@ its children), and the whole cell's wall time against the operator's seconds beh
 demonstrations: the issue's ratio (aim: 1.5). For the backbone and the adapter trainings it
 prints the FLOP rate achieved (FLOP of one step counted by ``torch.utils.flop_counter``,
 times the steps, over the training's own wall time) against the machine's own limit measured
-in the same run: a matmul of the same size class on the training's thread count.
+in the same run: a matmul of the same size class on one thread, times the training's
+processes (``core.run.data_parallel``: one thread each).
 
 Run: ``uv run python benchmarks/recipe_cell.py --task pump_bottle --demos 6``; the defaults are
 a small cell of a few minutes; ``--demos 50 --backbone-steps 6000 --adapter-steps 10000
@@ -228,12 +229,23 @@ def report(args, stages: Stages, seconds: float, base: Path) -> None:
         ),
     ]
     print(
-        "\n| training | GFLOP/s achieved | matmul GFLOP/s (same size class, "
-        f"{threads} thread) | achieved / matmul |\n| --- | --- | --- | --- |"
+        "\n| training | cores | GFLOP/s achieved | matmul GFLOP/s (same size class, "
+        f"{threads} thread) | achieved / (matmul x cores) |\n| --- | --- | --- | --- | --- |"
     )
     for name, rows, flop, wall in rates:
+        cores = _processes(base / ("backbone/vtb_backbone.json" if "backbone" in name else
+                                   "adapter_desired/config.json"))  # fmt: skip
         achieved, limit = flop / wall, matmul_rate(rows)
-        print(f"| {name} | {achieved / 1e9:.1f} | {limit / 1e9:.1f} | {achieved / limit:.2f} |")
+        print(
+            f"| {name} | {cores} | {achieved / 1e9:.1f} | {limit / 1e9:.1f} "
+            f"| {achieved / limit / cores:.2f} |"
+        )
+
+
+def _processes(settings: Path) -> int:
+    """The processes a training ran on (its stored ``train.processes``; one before it was
+    kept), each on one thread."""
+    return int(json.loads(settings.read_text())["train"].get("processes", 1))
 
 
 if __name__ == "__main__":
