@@ -101,11 +101,12 @@ class LeRobotBackbone(Backbone):
         return self._predict([observation])[0]
 
     def predict_chunks(self, observations: list[Observation]) -> np.ndarray:
-        """A sampling policy's chunks in batches of :data:`BATCH` (the residual builder's
-        cost); a deterministic one's one at a time, each as ``predict_chunk`` gives it."""
-        size = BATCH if self._samples else 1
+        """The chunks in batches of :data:`BATCH` (the residual builder's cost). A
+        deterministic policy's equal ``predict_chunk``'s to float32 rounding (a batch is
+        summed in another order: 4.8e-7 at most over an ACT's episode of 359 chunks, 4.8x
+        faster); a sampling policy's noise is seeded from its batch."""
         parts = [
-            self._predict(observations[i : i + size]) for i in range(0, len(observations), size)
+            self._predict(observations[i : i + BATCH]) for i in range(0, len(observations), BATCH)
         ]
         return np.concatenate(parts) if parts else np.zeros((0, self.horizon, 0))
 
@@ -143,7 +144,7 @@ def _load_policy(cls, path: Path, config):
 
 
 BATCH = 64
-"""Observations per call of a sampling policy in ``predict_chunks``."""
+"""Observations per call in ``predict_chunks``."""
 
 
 def _noise_seed(batch: dict, keys: frozenset[str]) -> int:

@@ -63,6 +63,9 @@ def test_a_policy_is_stored_and_read_back_as_its_type(trained) -> None:
     other = {**obs, STATE: obs[STATE] + 0.1}
     both = backbone.predict_chunks([obs, other])
     assert both.shape == (2, 50, 8)
+    if name == "act":  # deterministic: a batch gives each observation's own chunk
+        np.testing.assert_allclose(both[0], first, atol=1e-5)
+        np.testing.assert_allclose(both[1], backbone.predict_chunk(other), atol=1e-5)
     for camera in (k for k in backbone.input_keys if k.startswith("observation.images.")):
         dark = backbone.predict_chunk({**obs, camera: np.zeros_like(obs[camera])})
         assert not np.allclose(dark, first)  # it looks at the camera
