@@ -103,13 +103,13 @@ def backbone_flop(folder: Path, lerobot: Path, task: str) -> float:
     from torch.utils.flop_counter import FlopCounterMode
 
     from dataset.lerobot_root import open_dataset
-    from study.training.train_backbone import _Chunks
+    from study.training.backbones.registry import BACKBONE_POLICIES
 
     summary = json.loads((folder / "vtb_backbone.json").read_text())
     policy = ACTPolicy.from_pretrained(folder).train()
     ds = open_dataset(lerobot, f"local/{task}")
     pre, _ = make_pre_post_processors(policy.config, dataset_stats=ds.meta.stats)
-    data = _Chunks(ds, summary["chunk_size"], False)
+    data = BACKBONE_POLICIES.create("act").samples(ds, policy.config, False, lambda line: None)
     loader = torch.utils.data.DataLoader(data, batch_size=summary["train"]["batch_size"])
     with FlopCounterMode(display=False) as counter:
         policy.forward(pre(next(iter(loader))))[0].backward()
