@@ -47,6 +47,7 @@ import torch
 import torch.distributed as dist
 
 from core.errors import ConfigError, HelperProcessError
+from core.run.loss_precision import autocast
 from core.run.precision import Precision
 
 TIMEOUT = timedelta(minutes=30)
@@ -202,7 +203,7 @@ class ProcessGroup:
                 dist.send_object_list([(step, message)], dst=rank)
             except RuntimeError as exc:
                 raise self._gone(step, exc) from None
-        with _autocast(self.precision):
+        with autocast(self.precision):
             loss = objective.loss(model, shares[0]) * (weights[0] / total)
         loss.backward()
         params = _trainable(model)
@@ -257,12 +258,6 @@ class ProcessGroup:
                 self._folder = None
 
 
-def _autocast(precision: str):
-    from core.run.train_loop import autocast
-
-    return autocast(precision)
-
-
 def _serve(
     rank: int,
     world: int,
@@ -304,7 +299,7 @@ def _serve(
             else:
                 share, weight = message
                 torch.manual_seed(helper_seed(seed, step, rank))
-                with _autocast(precision):
+                with autocast(precision):
                     loss = objective.loss(model, share) * weight
                 loss.backward()
             dist.reduce(_flat_gradient(params, loss), dst=0)

@@ -19,7 +19,6 @@ The loop is deterministic: the same seed and data give the same weights on one m
 
 from __future__ import annotations
 
-import contextlib
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from typing import Any
@@ -29,6 +28,7 @@ from tqdm import tqdm
 
 from core.run.data_parallel import Objective, ProcessGroup
 from core.run.interrupt_guard import InterruptGuard
+from core.run.loss_precision import autocast
 from core.run.precision import Precision
 
 
@@ -39,13 +39,6 @@ def make_optimizer(
     AdamW's, so checkpoints load either way."""
     fused = torch.device(device).type in ("cpu", "cuda")
     return torch.optim.AdamW(parameters, lr=lr, weight_decay=weight_decay, fused=fused)
-
-
-def autocast(precision: Precision | str, device: str = "cpu") -> contextlib.AbstractContextManager:
-    """The context a loss is computed in: bfloat16 autocast, or nothing for float32."""
-    if Precision.parse(str(precision)) is Precision.FLOAT32:
-        return contextlib.nullcontext()
-    return torch.autocast(torch.device(device).type, dtype=torch.bfloat16)
 
 
 @dataclass(frozen=True)
