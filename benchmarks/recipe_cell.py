@@ -220,21 +220,22 @@ def report(args, stages: Stages, seconds: float, base: Path) -> None:
             64 * 50,
             backbone_flop(base / "backbone", base / "lerobot", args.task) * args.backbone_steps,
             wall_of("train-backbone"),
+            base / "backbone" / "vtb_backbone.json",
         ),
         (
             "train-adapter",
             128 * 11,
             adapter_flop(adapter, base / "residuals_desired") * args.adapter_steps,
             run_wall(adapter, args.adapter_steps, stages.rows[4][1]),
+            adapter / "config.json",
         ),
     ]
     print(
         "\n| training | cores | GFLOP/s achieved | matmul GFLOP/s (same size class, "
         f"{threads} thread) | achieved / (matmul x cores) |\n| --- | --- | --- | --- | --- |"
     )
-    for name, rows, flop, wall in rates:
-        cores = _processes(base / ("backbone/vtb_backbone.json" if "backbone" in name else
-                                   "adapter_desired/config.json"))  # fmt: skip
+    for name, rows, flop, wall, settings in rates:
+        cores = _processes(settings)
         achieved, limit = flop / wall, matmul_rate(rows)
         print(
             f"| {name} | {cores} | {achieved / 1e9:.1f} | {limit / 1e9:.1f} "

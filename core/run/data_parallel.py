@@ -280,6 +280,9 @@ def _serve(
         return
     model.train()
     params = _trainable(model)
+    # The parameters become views of one buffer, so rank 0's weights are received in place.
+    vector = torch.nn.utils.parameters_to_vector(params).detach()
+    torch.nn.utils.vector_to_parameters(vector, params)
     ready.send("ready")
     ready.close()
     dist.init_process_group(
@@ -303,9 +306,7 @@ def _serve(
                     loss = objective.loss(model, share) * weight
                 loss.backward()
             dist.reduce(_flat_gradient(params, loss), dst=0)
-            vector = torch.nn.utils.parameters_to_vector(params).detach()
             dist.broadcast(vector, src=0)
-            torch.nn.utils.vector_to_parameters(vector, params)
     except RuntimeError:
         pass  # rank 0 is gone: nothing is left to do
     finally:

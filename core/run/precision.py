@@ -6,6 +6,7 @@ from __future__ import annotations
 from enum import StrEnum
 
 from core.errors import ConfigError
+from core.run.processes import LEGACY_PROCESSES
 
 
 class Precision(StrEnum):
@@ -30,6 +31,4 @@ LEGACY_PRECISION = Precision.FLOAT32
 def stored_training(train: dict) -> dict:
     """A run's stored training settings, with :data:`LEGACY_PRECISION` and
     :data:`LEGACY_PROCESSES` where they name none: such a run resumes as it was trained."""
-    from core.run.processes import LEGACY_PROCESSES
-
     return {"precision": LEGACY_PRECISION.value, "processes": LEGACY_PROCESSES, **train}

@@ -10,21 +10,13 @@ from study.benchmark import run_study
 from study.methods.names import MethodName, correction_method
 from study.methods.registry import DEFAULT_METHODS, STUDY_METHODS
 from study.study_config import StudyConfig
+from tests.study.tiny_study import tiny_study
 
 CORRECTIONS = MethodName.CORRECTIONS
 
 
 def test_tiny_study_writes_the_tables(tmp_path) -> None:
-    cfg = StudyConfig(
-        tasks=("flip_rocker_switch",),
-        demos=2,
-        trials=1,
-        backbone_steps=2,
-        adapter_steps=2,
-        refiner_steps=2,
-        workers=1,
-        trial_limit=1.0,
-    )
+    cfg = tiny_study(("flip_rocker_switch",))
     lines: list[str] = []
     tables = run_study(tmp_path / "study", cfg, log=lines.append)
     text = tables.read_text()

@@ -12,22 +12,13 @@ from study.recipes.cost import RecipeCost
 from study.recipes.demo_recipe import cell_name, run_demo_recipe, write_entry
 from study.recipes.recipe import DemoRecipe
 from study.study_config import StudyConfig
+from tests.study.tiny_study import tiny_study
 
 TASK = "flip_rocker_switch"
 
 
 def _study(demos: int) -> StudyConfig:
-    return StudyConfig(
-        tasks=(TASK,),
-        demos=demos,
-        trials=1,
-        backbone_steps=2,
-        adapter_steps=2,
-        refiner_steps=2,
-        workers=1,
-        trial_limit=1.0,
-        methods=("backbone", "vt-bridge"),
-    )
+    return tiny_study((TASK,), demos, methods=("backbone", "vt-bridge"))
 
 
 def test_recipes_share_their_pool_write_costed_entries_and_resume(tmp_path: Path) -> None:

@@ -9,8 +9,8 @@ from pathlib import Path
 
 from study.recipes.demo_recipe import run_demo_recipe
 from study.recipes.recipe import DemoRecipe
-from study.study_config import StudyConfig
 from teleop.tasks.registry import REFERENCES_ENV, TASKS
+from tests.study.tiny_study import tiny_study
 from vtb.cli import main
 
 EXAMPLE = Path(__file__).resolve().parents[3] / "examples" / "vtb_touch_latch"
@@ -24,17 +24,7 @@ def test_a_plugin_task_runs_through_recipes_and_the_report(monkeypatch, tmp_path
     monkeypatch.setenv(REFERENCES_ENV, "")
     task = TASKS.create(REFERENCE).name  # the reference is kept for the lookups by name
     assert task == "touch_latch"
-    study = StudyConfig(
-        tasks=(task,),
-        demos=2,
-        trials=1,
-        backbone_steps=2,
-        adapter_steps=2,
-        refiner_steps=2,
-        workers=1,
-        trial_limit=1.0,
-        methods=("backbone", "vt-bridge"),
-    )
+    study = tiny_study((task,), methods=("backbone", "vt-bridge"))
     written = []
     for recipe in (DemoRecipe(2), DemoRecipe.parse(2, "approach:0.0075,press:0.3")):
         written += run_demo_recipe(recipe, task, tmp_path, study, log=lambda line: None)
